@@ -1,0 +1,82 @@
+# dock6d: mission executive for autonomous 6D docking of modular robots.
+# One library per folder; the arrows between them are in ../shared/DESIGN.md
+# and enforced by tests/architecture_test.
+cmake_minimum_required(VERSION 3.25)
+project(dock6d VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+option(DOCK6D_FUZZ "Build the libFuzzer targets (needs clang)" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio imgcodecs calib3d)
+find_package(Ceres REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(orocos_kdl REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+
+# dock6d_library(NAME DIR [RECURSE] [EXCLUDE dir...] DEPS ...): every .cpp
+# under DIR (not under the excluded sub-folders) becomes library NAME.
+function(dock6d_library name dir)
+  cmake_parse_arguments(L "RECURSE" "" "EXCLUDE;DEPS" ${ARGN})
+  if(L_RECURSE)
+    file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
+  else()
+    file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
+  endif()
+  foreach(ex IN LISTS L_EXCLUDE)
+    list(FILTER srcs EXCLUDE REGEX "^${CMAKE_SOURCE_DIR}/${dir}/${ex}/")
+  endforeach()
+  list(FILTER srcs EXCLUDE REGEX "_fuzz\\.cpp$")
+  if(NOT srcs)
+    set(stub ${CMAKE_BINARY_DIR}/stubs/${name}.cpp)
+    file(WRITE ${stub} "// ${name} has no sources yet.\n")
+    set(srcs ${stub})
+  endif()
+  add_library(${name} STATIC ${srcs})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${L_DEPS})
+endfunction()
+
+dock6d_library(dock6d_executive executive RECURSE
+  DEPS yaml-cpp fmt::fmt nlohmann_json::nlohmann_json)
+dock6d_library(dock6d_world world RECURSE EXCLUDE sim hardware
+  DEPS Eigen3::Eigen yaml-cpp fmt::fmt)
+dock6d_library(dock6d_sim world/sim RECURSE
+  DEPS dock6d_world PkgConfig::ODE PkgConfig::APRILTAG ${OpenCV_LIBS})
+dock6d_library(dock6d_hardware world/hardware RECURSE
+  DEPS dock6d_world ${OpenCV_LIBS})
+dock6d_library(dock6d_vision skills/vision RECURSE
+  DEPS dock6d_world PkgConfig::APRILTAG ${OpenCV_LIBS})
+dock6d_library(dock6d_skills skills RECURSE EXCLUDE vision
+  DEPS dock6d_executive dock6d_world dock6d_vision)
+dock6d_library(dock6d_calibration calibration RECURSE
+  DEPS dock6d_world dock6d_vision Ceres::ceres)
+# The KDL peer is only for benchmarks and comparison, in tools/.
+dock6d_library(dock6d_tools_lib tools/lib RECURSE
+  DEPS dock6d_skills dock6d_sim dock6d_hardware dock6d_calibration
+       ${orocos_kdl_LIBRARIES} CLI11::CLI11 spdlog::spdlog benchmark::benchmark)
+target_include_directories(dock6d_tools_lib PUBLIC ${orocos_kdl_INCLUDE_DIRS})
+
+# The dock6d command: every tools/cli/*.cpp registers its own sub-command.
+file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/cli/*.cpp)
+add_executable(dock6d ${cli_srcs})
+target_link_libraries(dock6d PRIVATE dock6d_tools_lib)
+
+enable_testing()
+add_subdirectory(tests)

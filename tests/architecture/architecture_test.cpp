@@ -1,0 +1,130 @@
+// Keeps the arrows of ../shared/DESIGN.md section 2 pointing one way: scans
+// every source file's #include "..." lines and fails on a forbidden layer.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Include {
+  std::string file;  // relative to the repository root
+  int line;
+  std::string target;
+};
+
+bool starts_with(const std::string& s, const std::string& prefix) {
+  return s.rfind(prefix, 0) == 0;
+}
+
+std::vector<Include> project_includes() {
+  const fs::path root = DOCK6D_SOURCE_DIR;
+  std::vector<Include> out;
+  const std::regex inc(R"re(^\s*#\s*include\s*"([^"]+)")re");
+  for (const char* top : {"executive", "skills", "world", "calibration", "tools", "tests"}) {
+    if (!fs::exists(root / top)) continue;
+    for (const auto& e : fs::recursive_directory_iterator(root / top)) {
+      if (!e.is_regular_file()) continue;
+      const auto ext = e.path().extension().string();
+      if (ext != ".cpp" && ext != ".hpp" && ext != ".h" && ext != ".cc") continue;
+      std::ifstream in(e.path());
+      std::string text;
+      int n = 0;
+      while (std::getline(in, text)) {
+        ++n;
+        std::smatch m;
+        if (std::regex_search(text, m, inc)) {
+          out.push_back({fs::relative(e.path(), root).string(), n, m[1].str()});
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// Returns why `inc` breaks a layer rule, or "" when it is allowed.
+std::string violation(const Include& inc) {
+  const std::string& f = inc.file;
+  const std::string& t = inc.target;
+  const bool in_tools_or_tests = starts_with(f, "tools/") || starts_with(f, "tests/");
+  if (starts_with(f, "executive/")) {
+    for (const char* bad : {"skills/", "world/", "calibration/", "tools/"})
+      if (starts_with(t, bad)) return "executive/ knows no robot";
+  }
+  if (starts_with(f, "world/")) {
+    for (const char* bad : {"executive/", "skills/", "calibration/", "tools/"})
+      if (starts_with(t, bad)) return "world/ sits below executive, skills and calibration";
+  }
+  if (starts_with(t, "world/sim/") && !starts_with(f, "world/sim/") && !in_tools_or_tests)
+    return "only tools/ and tests/ may name the simulator";
+  if (starts_with(t, "world/hardware/") && !starts_with(f, "world/hardware/") &&
+      !in_tools_or_tests)
+    return "only tools/ and tests/ may name the hardware backend";
+  if (starts_with(f, "world/sim/") && starts_with(t, "world/hardware/"))
+    return "the simulator and the hardware backend are independent";
+  if (starts_with(f, "world/hardware/") && starts_with(t, "world/sim/"))
+    return "the simulator and the hardware backend are independent";
+  if (starts_with(f, "skills/vision/") && starts_with(t, "skills/") &&
+      !starts_with(t, "skills/vision/"))
+    return "skills/vision/ is used by calibration and includes no other skill";
+  if (starts_with(f, "calibration/") && starts_with(t, "skills/") &&
+      !starts_with(t, "skills/vision/"))
+    return "calibration/ uses world/ and skills/vision/ only";
+  if (starts_with(f, "calibration/") && starts_with(t, "executive/"))
+    return "calibration/ uses world/ and skills/vision/ only";
+  if ((starts_with(f, "executive/") || starts_with(f, "skills/") || starts_with(f, "world/") ||
+       starts_with(f, "calibration/")) &&
+      starts_with(t, "tools/"))
+    return "nothing below tools/ includes tools/";
+  if (!starts_with(f, "tests/") && starts_with(t, "tests/")) return "only tests include tests/";
+  if ((starts_with(f, "skills/") || starts_with(f, "calibration/")) &&
+      t == "world/ground_truth.hpp")
+    return "skills see only what hardware could give: ground truth is for the evaluator";
+  return "";
+}
+
+TEST(Architecture, NoIncludeCrossesAForbiddenLayer) {
+  const auto includes = project_includes();
+  ASSERT_FALSE(includes.empty()) << "scanned no source files under " << DOCK6D_SOURCE_DIR;
+  std::string report;
+  for (const auto& inc : includes) {
+    const std::string why = violation(inc);
+    if (!why.empty())
+      report += inc.file + ":" + std::to_string(inc.line) + ": includes \"" + inc.target +
+                "\": " + why + "\n";
+  }
+  EXPECT_TRUE(report.empty()) << report;
+}
+
+TEST(Architecture, RulesCatchEachForbiddenArrow) {
+  // The checker itself must reject each arrow the design forbids.
+  const std::vector<Include> bad = {
+      {"executive/tree.cpp", 1, "world/robot.hpp"},
+      {"executive/tree.cpp", 1, "skills/search.hpp"},
+      {"world/kinematics/fk.cpp", 1, "executive/tree.hpp"},
+      {"world/chain.cpp", 1, "skills/vision/blob.hpp"},
+      {"skills/search.cpp", 1, "world/sim/world.hpp"},
+      {"skills/dock.cpp", 1, "world/hardware/bus.hpp"},
+      {"calibration/hand_eye.cpp", 1, "world/sim/renderer.hpp"},
+      {"calibration/hand_eye.cpp", 1, "skills/search.hpp"},
+      {"world/sim/world.cpp", 1, "world/hardware/bus.hpp"},
+      {"skills/locate.cpp", 1, "world/ground_truth.hpp"},
+  };
+  for (const auto& inc : bad) EXPECT_NE(violation(inc), "") << inc.file << " -> " << inc.target;
+  const std::vector<Include> good = {
+      {"skills/search.cpp", 1, "executive/node.hpp"},
+      {"skills/search.cpp", 1, "world/robot.hpp"},
+      {"world/sim/world.cpp", 1, "world/robot.hpp"},
+      {"calibration/hand_eye.cpp", 1, "skills/vision/apriltag_detector.hpp"},
+      {"tools/cli/run.cpp", 1, "world/sim/world.hpp"},
+      {"tests/sim/physics_test.cpp", 1, "world/sim/world.hpp"},
+  };
+  for (const auto& inc : good) EXPECT_EQ(violation(inc), "") << inc.file << " -> " << inc.target;
+}
+
+}  // namespace

@@ -1,0 +1,42 @@
+// The dock6d command is a set of sub-commands, each in its own file in
+// tools/cli/ that registers itself with a static `Command` object:
+//
+//   static dock6d::cli::Command validate_cmd{"validate", "Check mission files",
+//     [](CLI::App& sub) {
+//       auto files = std::make_shared<std::vector<std::string>>();
+//       sub.add_option("files", *files)->required();
+//       return [files] { return run_validate(*files); };   // exit code
+//     }};
+//
+// The runner returns the process exit code: 0 success, 1 mission failed,
+// 2 bad input or usage (DESIGN.md section 4).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace dock6d::cli {
+
+inline constexpr int kExitSuccess = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitBadInput = 2;
+
+using Runner = std::function<int()>;
+using Setup = std::function<Runner(CLI::App& sub)>;
+
+struct Command {
+  Command(std::string name, std::string help, Setup setup);
+};
+
+struct RegisteredCommand {
+  std::string name;
+  std::string help;
+  Setup setup;
+};
+
+// All registered sub-commands, sorted by name.
+std::vector<RegisteredCommand>& registered_commands();
+
+}  // namespace dock6d::cli
