@@ -8,6 +8,9 @@
 //       return [files] { return run_validate(*files); };   // exit code
 //     }};
 //
+// A name with a space makes a nested sub-command: "bench ik" and
+// "bench sim" are both under "dock6d bench" (the parent is made on first use).
+//
 // The runner returns the process exit code: 0 success, 1 mission failed,
 // 2 bad input or usage (DESIGN.md section 4).
 #pragma once

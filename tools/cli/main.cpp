@@ -28,8 +28,22 @@ int main(int argc, char** argv) {
   std::sort(commands.begin(), commands.end(),
             [](const auto& a, const auto& b) { return a.name < b.name; });
   std::map<CLI::App*, Runner> runners;
+  std::map<std::string, CLI::App*> parents;
   for (auto& c : commands) {
-    CLI::App* sub = app.add_subcommand(c.name, c.help);
+    CLI::App* parent = &app;
+    std::string leaf = c.name;
+    if (auto space = c.name.find(' '); space != std::string::npos) {
+      const std::string group = c.name.substr(0, space);
+      leaf = c.name.substr(space + 1);
+      auto it = parents.find(group);
+      if (it == parents.end()) {
+        CLI::App* g = app.add_subcommand(group, group + " sub-commands");
+        g->require_subcommand(1);
+        it = parents.emplace(group, g).first;
+      }
+      parent = it->second;
+    }
+    CLI::App* sub = parent->add_subcommand(leaf, c.help);
     runners[sub] = c.setup(*sub);
   }
   try {
