@@ -1,0 +1,167 @@
+// Scenario files: the DESIGN.md section 4 keys, extensions, selection,
+// errors with file:line:column, and the seeded C-4 draw.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tools/lib/scenario.hpp"
+
+namespace dock6d::tools {
+namespace {
+
+const char* kTwoRows = R"(defaults:
+  noise: hardware_like
+  runs: 5
+scenarios:
+  - name: C-1 near
+    category: C-1
+    target: {position_m: [0.50, 0.00, 0.0], rpy_deg: [0, 0, 0]}
+    rig_start_deg: 3.0
+    noise: ideal
+    runs: 10
+    seed: 1
+  - name: C-3 back
+    category: C-3
+    setting: back
+    target: {position_m: [0.60, 0.00, 0.0], rpy_deg: [0, 25, 0]}
+    on_wedge: true
+    wedge_angle_deg: 25
+    seed: 7
+  - name: C-4
+    category: C-4
+    random_from: [C-1 near, C-3 back]
+    random_rig_offset_deg: [90, 270]
+    seed: 100
+)";
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_scenario_text(text, "s.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioFile, ReadsContractKeysAndExtensions) {
+  const ScenarioFile f = parse_scenario_text(kTwoRows, "s.yaml");
+  ASSERT_EQ(f.scenarios.size(), 3u);
+  const Scenario& a = f.scenarios[0];
+  EXPECT_EQ(a.name, "C-1 near");
+  EXPECT_EQ(a.category, "C-1");
+  EXPECT_EQ(a.setting, "near");  // derived from the name
+  EXPECT_DOUBLE_EQ(a.target.position_m.x(), 0.5);
+  EXPECT_DOUBLE_EQ(a.rig_start_deg, 3.0);
+  EXPECT_EQ(a.noise.profile, "ideal");
+  EXPECT_EQ(a.runs, 10);
+  EXPECT_EQ(a.seed, 1u);
+  EXPECT_FALSE(a.on_wedge);
+  const Scenario& b = f.scenarios[1];
+  EXPECT_EQ(b.setting, "back");
+  EXPECT_EQ(b.noise.profile, "hardware_like");  // from defaults
+  EXPECT_EQ(b.runs, 5);                         // from defaults
+  EXPECT_TRUE(b.on_wedge);
+  EXPECT_DOUBLE_EQ(b.target.rpy_deg.y(), 25.0);
+  EXPECT_EQ(f.scenarios[2].setting, "*");
+  EXPECT_EQ(f.scenarios[2].random_from.size(), 2u);
+}
+
+TEST(ScenarioFile, NoiseMappingKeepsProfileAndTerms) {
+  const ScenarioFile f = parse_scenario_text(R"(scenarios:
+  - name: x
+    category: C-1
+    noise: {profile: hardware_like, pixel_noise_std: 2.5}
+)",
+                                             "s.yaml");
+  EXPECT_EQ(f.scenarios[0].noise.profile, "hardware_like");
+  EXPECT_DOUBLE_EQ(f.scenarios[0].noise.terms.at("pixel_noise_std"), 2.5);
+}
+
+TEST(ScenarioFile, SelectionByNameAndOnlyRow) {
+  const ScenarioFile f = parse_scenario_text(kTwoRows, "s.yaml");
+  EXPECT_EQ(select_scenario(f, "C-3 back").seed, 7u);
+  EXPECT_THROW(select_scenario(f, ""), ScenarioError);
+  try {
+    select_scenario(f, "C-9");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("no scenario named 'C-9'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("'C-1 near'"), std::string::npos);
+  }
+  const auto sel = parse_scenario_selection("missions/scenarios/table1.yaml#C-1 far");
+  EXPECT_EQ(sel.path, "missions/scenarios/table1.yaml");
+  EXPECT_EQ(sel.name, "C-1 far");
+  const ScenarioFile one = parse_scenario_text("scenarios:\n  - {name: only, category: C-1}\n", "o.yaml");
+  EXPECT_EQ(select_scenario(one, "").name, "only");
+}
+
+TEST(ScenarioFile, ErrorsCarryFileLineColumn) {
+  EXPECT_EQ(error_of("scenarios:\n  - name: a\n    category: C-1\n    runs: zero\n"),
+            "s.yaml:4:11: 'runs' is not a number: 'zero' (expected a number)");
+  EXPECT_EQ(error_of("scenarios:\n  - name: a\n    category: C-1\n    target: {position_m: [1, 2]}\n"),
+            "s.yaml:4:26: 'target.position_m' must be a list of 3 numbers (expected e.g. "
+            "target.position_m: [0.5, 0.0, 0.0])");
+  const std::string unknown = error_of("scenarios:\n  - name: a\n    category: C-1\n    colour: red\n");
+  EXPECT_EQ(unknown.rfind("s.yaml:4:5: unknown scenario key 'colour' (expected one of", 0), 0u)
+      << unknown;
+  EXPECT_EQ(error_of("scenarios: [\n"),
+            error_of("scenarios: [\n"));  // stable
+  EXPECT_EQ(error_of("scenarios: [\n").rfind("s.yaml:", 0), 0u);
+  EXPECT_EQ(error_of("scenarios:\n  - name: a\n    category: C-1\n  - name: a\n    category: C-1\n"),
+            "s.yaml:4:11: duplicate scenario name 'a' (expected unique names)");
+  EXPECT_EQ(error_of("scenarios:\n  - name: r\n    category: C-4\n    random_from: [nope]\n")
+                .rfind("s.yaml:4:18: random_from names unknown scenario 'nope'", 0),
+            0u);
+}
+
+TEST(ScenarioFile, EveryProblemIsReported) {
+  const std::string e = error_of(
+      "scenarios:\n  - name: a\n    category: C-1\n    runs: -1\n    seed: x\n    noise: [1]\n");
+  int lines = 1;
+  for (char c : e) lines += c == '\n';
+  EXPECT_EQ(lines, 3) << e;
+}
+
+TEST(ScenarioFile, MissingFileIsAClearError) {
+  EXPECT_THROW(load_scenario_file("/nonexistent/s.yaml"), ScenarioError);
+}
+
+TEST(ScenarioFile, RandomRowIsDeterministicPerSeedAndStaysOnTheCircle) {
+  const ScenarioFile f = parse_scenario_text(kTwoRows, "s.yaml");
+  const Scenario& c4 = f.scenarios[2];
+  const ResolvedScenario a = resolve_scenario(f, c4, 100);
+  const ResolvedScenario b = resolve_scenario(f, c4, 100);
+  EXPECT_EQ(a.drawn_from, b.drawn_from);
+  EXPECT_EQ(a.target.position_m, b.target.position_m);
+  int differ = 0;
+  bool saw_wedge = false, saw_flat = false;
+  for (std::uint64_t seed = 100; seed < 140; ++seed) {
+    const ResolvedScenario r = resolve_scenario(f, c4, seed);
+    const Scenario* src = f.find(r.drawn_from);
+    ASSERT_NE(src, nullptr);
+    // Same distance from the pivot and the same height as the row it came from.
+    EXPECT_NEAR(r.target.position_m.head<2>().norm(), src->target.position_m.head<2>().norm(), 1e-12);
+    EXPECT_DOUBLE_EQ(r.target.position_m.z(), src->target.position_m.z());
+    EXPECT_EQ(r.on_wedge, src->on_wedge);
+    (r.on_wedge ? saw_wedge : saw_flat) = true;
+    // Far enough around the circle to need the search: the offset (90..270
+    // deg) plus where the source row put the target relative to its arm.
+    const double at = std::atan2(r.target.position_m.y(), r.target.position_m.x()) * 180 / M_PI;
+    const double src_at = std::atan2(src->target.position_m.y(), src->target.position_m.x()) * 180 / M_PI;
+    const double rel = std::fmod(at - c4.rig_start_deg - (src_at - src->rig_start_deg) + 720.0, 360.0);
+    EXPECT_GE(rel, 90.0 - 1e-9);
+    EXPECT_LE(rel, 270.0 + 1e-9);
+    differ += r.target.position_m != a.target.position_m;
+  }
+  EXPECT_GT(differ, 30);
+  EXPECT_TRUE(saw_wedge);
+  EXPECT_TRUE(saw_flat);
+  // A fixed row resolves to itself.
+  const ResolvedScenario fixed = resolve_scenario(f, f.scenarios[1], 3);
+  EXPECT_EQ(fixed.target.position_m, f.scenarios[1].target.position_m);
+  EXPECT_TRUE(fixed.on_wedge);
+  EXPECT_EQ(fixed.seed, 3u);
+}
+
+}  // namespace
+}  // namespace dock6d::tools

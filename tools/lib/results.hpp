@@ -1,0 +1,86 @@
+// Result files of `dock6d run` and `dock6d batch` (DESIGN.md section 4, a
+// contract): summary.json and telemetry.csv of one run, results.csv (one row
+// a run) and summary.md (Table I of the paper) of a batch.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace dock6d::tools {
+
+// The outcome of one run. status: success | failure | error (the program
+// itself went wrong).
+struct RunSummary {
+  std::string mission;
+  std::string scenario;
+  std::string category;
+  std::string setting;
+  std::uint64_t seed = 0;
+  std::string status = "error";
+  std::string failure_reason;   // empty on success
+  std::string failure_message;  // human-readable detail
+  double sim_time_s = 0;
+  double wall_time_s = 0;
+  bool docked = false;
+  bool lifted = false;
+  double dock_error_mm = -1;   // -1: not measured
+  double dock_error_deg = -1;
+  double time_to_dock_s = -1;  // simulated time of the latch; -1: never latched
+  std::string drawn_from;      // C-4: the row the placement was drawn from
+  bool interrupted = false;    // stopped by SIGINT/SIGTERM
+};
+
+// Writes summary.json (atomically: a temporary file renamed into place, so a
+// reader never sees half a file).
+void write_summary_json(const std::string& path, const RunSummary& s);
+// Reads a summary.json written by write_summary_json. Throws
+// std::runtime_error on a missing or malformed file.
+RunSummary read_summary_json(const std::string& path);
+
+// telemetry.csv: t, rig angle, wheel speed, joint angles, blob error.
+class TelemetryWriter {
+ public:
+  // Opens path and writes the header for `dof` joints. A chain that grows
+  // (aggregation) gets its new joints in extra columns declared up front by
+  // max_dof; rows with fewer joints leave them empty.
+  bool open(const std::string& path, int max_dof);
+  void row(double t_s, double rig_angle_rad, double wheel_speed_rad_s,
+           const Eigen::VectorXd& joints_rad, double blob_error_px);
+  void close();
+  bool is_open() const { return out_.is_open(); }
+
+ private:
+  std::ofstream out_;
+  int max_dof_ = 0;
+};
+
+// The columns of results.csv, in order (the first eleven are the contract).
+const std::vector<std::string>& results_csv_columns();
+std::string results_csv_header();
+std::string results_csv_row(const RunSummary& s);
+// Writes results.csv, rows in the order given.
+void write_results_csv(const std::string& path, const std::vector<RunSummary>& runs);
+
+// One row of Table I: a scenario's runs.
+struct TableRow {
+  std::string category;
+  std::string setting;
+  int runs = 0;
+  int successes = 0;
+  double mean_time_to_dock_s = -1;  // over successful runs
+  std::vector<std::pair<std::string, int>> failures;  // reason, count (sorted by reason)
+};
+
+// Groups runs into rows in order of first appearance of their scenario.
+std::vector<TableRow> table_rows(const std::vector<RunSummary>& runs);
+// summary.md: a title, the command that made it, and the table.
+std::string summary_markdown(const std::string& title, const std::string& command,
+                             const std::vector<RunSummary>& runs);
+
+// A CSV field, quoted when it must be.
+std::string csv_field(const std::string& s);
+
+}  // namespace dock6d::tools
