@@ -53,13 +53,24 @@ struct ModuleSpec {
   // Dock B's frame in the last joint's frame.
   Pose dock_b = Pose::Identity();
   int dof() const { return static_cast<int>(joints.size()); }
+  // True when the description is consistent (links == joints + 1, unit
+  // axes, lower <= upper, positive speed/torque limits, non-negative mass);
+  // otherwise false with the reason in *why (if given).
+  bool is_valid(std::string* why = nullptr) const;
 };
+
+// The connection of two mated docks: the next module's dock A frame in the
+// previous module's dock B frame. The faces touch (zero offset) and their
+// z axes are opposite; `turn_rad` is the rotation about the dock normal
+// (a genderless SINGO dock mates at multiples of 90 degrees).
+Pose mated_connection(double turn_rad = 0.0);
 
 // A chain: modules in order from the base. modules[0]'s dock A is fixed to
 // the arm base by `base_mount` (dock A's frame in the arm-base frame);
 // connections[i] (i >= 1) is module i's dock A frame in module i-1's dock B
 // frame. The camera is fixed to the last module's dock B.
 struct Chain {
+  std::string name;
   Pose base_mount = Pose::Identity();
   std::vector<ModuleSpec> modules;
   std::vector<Pose> connections;  // same size as modules; connections[0] unused
@@ -69,6 +80,15 @@ struct Chain {
     for (const auto& m : modules) n += m.dof();
     return n;
   }
+  // Aggregation: makes `module` the new last module, its dock A joined to
+  // the current last module's dock B by `connection` (see
+  // mated_connection()). The camera stays on the (new) last module's dock B
+  // at the same mount. On an empty chain the module's dock A goes on the
+  // base mount and `connection` is ignored. Throws std::invalid_argument if
+  // the module is not valid (the chain is then unchanged).
+  void append(const ModuleSpec& module, const Pose& connection = mated_connection());
+  // True when every module is valid and connections.size() == modules.size().
+  bool is_valid(std::string* why = nullptr) const;
 };
 
 }  // namespace dock6d::world::model

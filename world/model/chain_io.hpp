@@ -1,0 +1,52 @@
+// Loading module and chain descriptions from YAML (format: world/data/README.md).
+//
+// Easiest path: `Chain arm = load_chain(default_data_path("arm_2modules.yaml"));`
+// and, to grow it, `arm.append(load_module(default_data_path("superbot_module.yaml")))`.
+//
+// Every problem with a file (YAML syntax, unknown or missing key, wrong type,
+// inconsistent values) is thrown as ModelError carrying the file, the
+// 1-based line and column, and a message "what is wrong (expected ...)";
+// what() is "file:line:column: message". Nothing in a file can crash the
+// loader.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "world/model/chain.hpp"
+
+namespace dock6d::world::model {
+
+class ModelError : public std::runtime_error {
+ public:
+  ModelError(std::string file, int line, int column, std::string message);
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }      // 1-based; 0 when unknown
+  int column() const { return column_; }  // 1-based; 0 when unknown
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string file_;
+  int line_;
+  int column_;
+  std::string message_;
+};
+
+// A module description file (top-level key `module:`).
+ModuleSpec load_module(const std::string& path);
+// A chain description file (top-level key `chain:`). Module files named in
+// it are resolved relative to the chain file's folder.
+Chain load_chain(const std::string& path);
+
+// The same from text; `file_label` is the name used in errors, `base_dir`
+// the folder module file names are resolved against.
+ModuleSpec parse_module(const std::string& yaml_text, const std::string& file_label);
+Chain parse_chain(const std::string& yaml_text, const std::string& file_label,
+                  const std::string& base_dir);
+
+// The folder with the default descriptions (world/data/ of the source tree,
+// or $DOCK6D_DATA_DIR if set) and a file in it.
+std::string default_data_dir();
+std::string default_data_path(const std::string& file_name);
+
+}  // namespace dock6d::world::model
