@@ -102,7 +102,7 @@ void read_noise(const YAML::Node& n, Problems& p, NoiseSpec* out) {
   out->profile = "ideal";
   for (const auto& kv : n) {
     const std::string key = kv.first.Scalar();
-    if (key == "profile") {
+    if (key == "profile" || key == "base") {  // `base` as the world file says it
       read_string(kv.second, p, "noise.profile", &out->profile);
     } else {
       double v = 0;

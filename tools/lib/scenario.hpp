@@ -12,6 +12,7 @@
 //       wedge_angle_deg: 25
 //       rig_start_deg: 3.0
 //       noise: ideal              # or hardware_like, or {profile: hardware_like, term: value, ...}
+//                                 # (`base:` is accepted for `profile:`, as the world file says it)
 //       runs: 10
 //       seed: 1
 //       time_limit_s: 240         # simulated seconds before the run is stopped (timeout)

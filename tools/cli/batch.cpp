@@ -1,0 +1,70 @@
+// `dock6d batch MISSION.yaml --scenarios S.yaml [--runs N] [--jobs J] [--out DIR]`:
+// every scenario `runs` times (seeds seed, seed+1, ...), each run a child
+// `dock6d run`, J at a time; writes DIR/results.csv and DIR/summary.md
+// (Table I). Extensions: --world W and --noise PROFILE are passed to every run.
+#include <unistd.h>
+
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include "tools/cli/command.hpp"
+#include "tools/lib/batch.hpp"
+
+namespace {
+
+struct BatchArgs {
+  std::string mission;
+  std::string scenarios;
+  int runs = 0;
+  int jobs = 0;
+  std::string out = "out/batch";
+  std::string world;
+  std::string noise;
+  std::string faults;
+  std::vector<std::string> raw;
+};
+
+std::string self_executable() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("dock6d") : p.string();
+}
+
+const dock6d::cli::Command batch_cmd{
+    "batch", "Run every scenario of a file many times, in parallel; write results.csv and summary.md",
+    [](CLI::App& sub) {
+      auto a = std::make_shared<BatchArgs>();
+      sub.add_option("mission", a->mission, "Mission file")->required();
+      sub.add_option("--scenarios", a->scenarios, "Scenario file (every scenario in it is run)")->required();
+      sub.add_option("--runs", a->runs, "Runs per scenario (default: each scenario's runs)")
+          ->check(CLI::Range(1, 1000000));
+      sub.add_option("--jobs,-j", a->jobs, "Runs at a time (default: the number of cores)")
+          ->check(CLI::Range(1, 256));
+      sub.add_option("--out", a->out, "Output directory (default out/batch)");
+      sub.add_option("--world", a->world, "World file passed to every run");
+      sub.add_option("--noise", a->noise, "Noise profile overriding every scenario's (e.g. hardware_like)");
+      sub.add_option("--faults", a->faults, "Fault file passed to every run");
+      return [a] {
+        dock6d::tools::BatchOptions o;
+        o.executable = self_executable();
+        o.mission = a->mission;
+        o.scenarios_file = a->scenarios;
+        o.out_dir = a->out;
+        o.runs = a->runs;
+        o.jobs = a->jobs > 0 ? a->jobs : std::max(1u, std::thread::hardware_concurrency());
+        if (!a->world.empty()) o.extra_run_args.insert(o.extra_run_args.end(), {"--world", a->world});
+        if (!a->noise.empty()) o.extra_run_args.insert(o.extra_run_args.end(), {"--noise", a->noise});
+        if (!a->faults.empty()) o.extra_run_args.insert(o.extra_run_args.end(), {"--faults", a->faults});
+        o.progress = isatty(STDOUT_FILENO) != 0;
+        o.command_line = "dock6d batch " + a->mission + " --scenarios " + a->scenarios +
+                         (a->runs ? " --runs " + std::to_string(a->runs) : "") + " --jobs " +
+                         std::to_string(o.jobs) + " --out " + a->out +
+                         (a->world.empty() ? "" : " --world " + a->world) +
+                         (a->noise.empty() ? "" : " --noise " + a->noise) +
+                         (a->faults.empty() ? "" : " --faults " + a->faults);
+        return dock6d::tools::batch_main(o);
+      };
+    }};
+
+}  // namespace
