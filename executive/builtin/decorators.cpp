@@ -1,0 +1,240 @@
+// Decorators: retry, repeat, timeout, inverter, force_success, force_failure,
+// recover, and subtree (an included mission file in its own blackboard scope).
+#include <fmt/format.h>
+
+#include "executive/builtin_nodes.hpp"
+
+namespace dock6d::exec {
+namespace {
+
+// Re-runs the child after a FAILURE, up to `attempts` runs in all (in the same tick).
+class Retry final : public Node {
+ public:
+  explicit Retry(NodeArgs& a) : Node(a), attempts_(a.literal<int>("attempts")) {}
+
+ private:
+  Status on_tick() override {
+    Node& c = *children_[0];
+    for (;;) {
+      const Status s = c.tick();
+      if (s == Status::kRunning) return s;
+      if (s == Status::kSuccess) {
+        reset();
+        return s;
+      }
+      if (++failed_ >= attempts_) {
+        FailureReason r = c.failure();
+        reset();
+        return fail(r);
+      }
+      c.halt();
+    }
+  }
+  void on_halt() override { reset(); }
+  void reset() {
+    halt_children();
+    failed_ = 0;
+  }
+  int attempts_;
+  int failed_ = 0;
+};
+
+// Runs the child `times` times in a row (in the same tick when it finishes at once).
+class Repeat final : public Node {
+ public:
+  explicit Repeat(NodeArgs& a) : Node(a), times_(a.literal<int>("times")) {}
+
+ private:
+  Status on_tick() override {
+    Node& c = *children_[0];
+    for (;;) {
+      const Status s = c.tick();
+      if (s == Status::kRunning) return s;
+      if (s == Status::kFailure) {
+        FailureReason r = c.failure();
+        reset();
+        return fail(r);
+      }
+      if (++done_ >= times_) {
+        reset();
+        return s;
+      }
+      c.halt();
+    }
+  }
+  void on_halt() override { reset(); }
+  void reset() {
+    halt_children();
+    done_ = 0;
+  }
+  int times_;
+  int done_ = 0;
+};
+
+// Fails with "timeout" (and halts the child) once timeout_s of the tree's clock have passed.
+class Timeout final : public Node {
+ public:
+  explicit Timeout(NodeArgs& a) : Node(a), timeout_s_(a.input<double>("timeout_s")) {}
+
+ private:
+  Status on_tick() override {
+    if (status() != Status::kRunning) {
+      start_s_ = now_s();
+      limit_s_ = timeout_s_.get();
+    } else if (now_s() - start_s_ >= limit_s_ - 1e-9) {
+      halt_children();
+      return fail(codes::kTimeout,
+                  fmt::format("{} did not finish within {} s", children_[0]->label(),
+                              format_double(limit_s_)));
+    }
+    const Status s = children_[0]->tick();
+    if (is_done(s)) {
+      halt_children();
+      if (s == Status::kFailure) return fail(children_[0]->failure());
+    }
+    return s;
+  }
+  Input<double> timeout_s_;
+  double start_s_ = 0.0;
+  double limit_s_ = 0.0;
+};
+
+enum class Map { kInvert, kForceSuccess, kForceFailure };
+
+template <Map M>
+class Mapper final : public Node {
+ public:
+  using Node::Node;
+
+ private:
+  Status on_tick() override {
+    Node& c = *children_[0];
+    const Status s = c.tick();
+    if (s == Status::kRunning) return s;
+    c.halt();
+    if constexpr (M == Map::kInvert) {
+      if (s == Status::kFailure) return Status::kSuccess;
+      return fail(codes::kInverted, c.label() + " succeeded");
+    } else if constexpr (M == Map::kForceSuccess) {
+      return Status::kSuccess;
+    } else {
+      if (s == Status::kFailure) return fail(c.failure());
+      return fail(codes::kForcedFailure, c.label() + " succeeded, forced to FAILURE");
+    }
+  }
+};
+
+// Runs `child`; when it fails with a code that has a recovery subtree (or
+// any code, if there is a `failure` recovery), runs the recovery and then
+// the child again, at most `attempts` recoveries per run. Fails with the
+// last reason when recoveries run out, a recovery fails or none applies.
+class Recover final : public Node {
+ public:
+  explicit Recover(NodeArgs& a)
+      : Node(a), codes_(a.child_names), attempts_(a.literal<int>("attempts")) {}
+
+ private:
+  static constexpr std::size_t kMain = 0;
+  std::size_t recovery_for(const std::string& code) const {
+    std::size_t any = kMain;
+    for (std::size_t i = 1; i < codes_.size(); ++i) {
+      if (codes_[i] == code) return i;
+      if (codes_[i] == "failure") any = i;
+    }
+    return any;
+  }
+  Status on_tick() override {
+    for (;;) {
+      Node& n = *children_[phase_];
+      const Status s = n.tick();
+      if (s == Status::kRunning) return s;
+      if (phase_ == kMain) {
+        if (s == Status::kSuccess) return reset(), s;
+        const std::size_t r = recovery_for(n.failure().code);
+        if (r == kMain || used_ >= attempts_) {
+          FailureReason reason = n.failure();
+          reset();
+          return fail(reason);
+        }
+        n.halt();
+        ++used_;
+        phase_ = r;
+      } else {
+        if (s == Status::kFailure) {
+          FailureReason reason = n.failure();
+          reset();
+          return fail(reason);
+        }
+        n.halt();
+        phase_ = kMain;
+      }
+    }
+  }
+  void on_halt() override { reset(); }
+  void reset() {
+    halt_children();
+    phase_ = kMain;
+    used_ = 0;
+  }
+  std::vector<std::string> codes_;
+  int attempts_;
+  std::size_t phase_ = kMain;
+  int used_ = 0;
+};
+
+// The root of an included mission file; owns that file's blackboard scope.
+class Subtree final : public Node {
+ public:
+  explicit Subtree(NodeArgs& a) : Node(a), scope_(std::move(a.scope)) {}
+  ~Subtree() override { children_.clear(); }  // inner nodes go before their scope
+
+ private:
+  Status on_tick() override {
+    const Status s = children_[0]->tick();
+    if (is_done(s)) {
+      halt_children();
+      if (s == Status::kFailure) return fail(children_[0]->failure());
+    }
+    return s;
+  }
+  std::unique_ptr<Blackboard> scope_;
+};
+
+}  // namespace
+
+void register_decorator_nodes(Registry& r) {
+  r.add(NodeType("retry", NodeKind::kDecorator, "Re-runs the child after a FAILURE")
+            .input<int>("attempts", 3, "runs in all before failing with the last reason")
+            .at_least(1)
+            .make<Retry>());
+  r.add(NodeType("repeat", NodeKind::kDecorator, "Runs the child several times; fails at once on FAILURE")
+            .input<int>("times", "successful runs needed")
+            .at_least(1)
+            .make<Repeat>());
+  r.add(NodeType("timeout", NodeKind::kDecorator,
+                 "Fails with code timeout (halting the child) after timeout_s of mission time")
+            .input<double>("timeout_s", "seconds of the tree's clock")
+            .greater_than(0)
+            .make<Timeout>());
+  r.add(NodeType("inverter", NodeKind::kDecorator, "SUCCESS <-> FAILURE (code inverted); RUNNING unchanged")
+            .make<Mapper<Map::kInvert>>());
+  r.add(NodeType("force_success", NodeKind::kDecorator, "Turns the child's FAILURE into SUCCESS")
+            .make<Mapper<Map::kForceSuccess>>());
+  r.add(NodeType("force_failure", NodeKind::kDecorator,
+                 "Turns the child's SUCCESS into FAILURE (code forced_failure)")
+            .make<Mapper<Map::kForceFailure>>());
+  r.add(NodeType("recover", NodeKind::kDecorator,
+                 "On a failure code listed under on:, runs that recovery subtree then the child "
+                 "again")
+            .input<int>("attempts", 3, "recoveries per run before failing with the last reason")
+            .at_least(0)
+            .shape(Shape::kRecover)
+            .make<Recover>());
+  r.add(NodeType("subtree", NodeKind::kDecorator,
+                 "Includes another mission file with its own blackboard scope")
+            .input<std::string>("file", "mission file, relative to the including file")
+            .shape(Shape::kSubtree)
+            .make<Subtree>());
+}
+
+}  // namespace dock6d::exec
