@@ -45,6 +45,7 @@ class Tree {
   double max_time_s = 600.0;
 
   void set_root(std::unique_ptr<Node> root) { root_ = std::move(root); }
+  void set_mission(std::string mission) { mission_ = std::move(mission); }
 
  private:
   std::string mission_;

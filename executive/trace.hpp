@@ -1,0 +1,77 @@
+// Traces of a run: a JSON line per status change, an in-memory record (for
+// tests), an ASCII view of the tree with each node's last status, and a
+// Graphviz DOT export.
+//
+// JSON line format (one object per line, keys in this order):
+//   {"t":1.25,"node":"/sequence/wait[0]","status":"SUCCESS"}
+//   {"t":2,"node":"/sequence/fail[1]","status":"FAILURE","reason":{"code":"target_lost","message":"...","node":"/sequence/fail[1]"}}
+//   {"t":2,"node":"/sequence/wait[2]","status":"IDLE","halted":true}
+// `t` is the tree clock's time in seconds, printed the shortest exact way,
+// so a simulated run writes the same bytes every time.
+#pragma once
+
+#include <fstream>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "executive/node.hpp"
+
+namespace dock6d::exec {
+
+// One trace event as a JSON line (without the newline).
+std::string trace_json(const TraceEvent& event);
+
+// Writes every event as a JSON line to a stream it does not own.
+class JsonlTraceWriter final : public TraceSink {
+ public:
+  explicit JsonlTraceWriter(std::ostream& out) : out_(&out) {}
+  void on_event(const TraceEvent& event) override;
+
+ private:
+  std::ostream* out_;
+};
+
+// Writes the JSON lines to a file (truncated when opened).
+class JsonlTraceFile final : public TraceSink {
+ public:
+  explicit JsonlTraceFile(const std::string& path);
+  bool is_open() const { return out_.is_open(); }
+  void on_event(const TraceEvent& event) override;
+
+ private:
+  std::ofstream out_;
+};
+
+// Keeps the events in memory; what tests assert on.
+class TraceRecorder final : public TraceSink {
+ public:
+  struct Entry {
+    double t_s;
+    std::string node;  // path
+    Status status;
+    bool halted;
+    FailureReason reason;  // for FAILURE
+  };
+  void on_event(const TraceEvent& event) override;
+  const std::vector<Entry>& entries() const { return entries_; }
+  // "path STATUS" per event, "path FAILURE code" for failures, "path HALTED" for halts.
+  std::vector<std::string> lines() const;
+  // Same, but only for nodes whose path ends in `label` (e.g. "dock" or "dock[2]").
+  std::vector<std::string> lines_for(const std::string& label) const;
+  void clear() { entries_.clear(); }
+
+ private:
+  std::vector<Entry> entries_;
+};
+
+// The tree as indented ASCII, one node a line with its parameters and last status:
+//   sequence                       FAILURE target_lost
+//   |-- wait[0] duration_s=1       SUCCESS
+//   `-- fail[1] code=target_lost   FAILURE target_lost: tag lost
+std::string render_ascii(const Node& root);
+
+// The tree as a Graphviz digraph, nodes coloured by their last status.
+std::string render_dot(const Node& root, const std::string& title = "mission");
+
+}  // namespace dock6d::exec
