@@ -1,0 +1,36 @@
+// What the renderer draws: a plain snapshot of the world's visible geometry
+// in the table frame, taken by SimWorld at each camera exposure (cheap to
+// copy; the rendering happens only when a frame is asked for).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <opencv2/core/matx.hpp>
+#include <vector>
+
+namespace dock6d::world::sim {
+
+struct SceneBox {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // box centre
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  cv::Vec3b color_bgr{128, 128, 128};
+};
+
+// A square drawn on a face. Frame (AprilTag's): origin at the centre, x right
+// and y down as the tag is printed, z into the face.
+struct SceneDecal {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  double size_m = 0;  // tag: edge of the black square; marker: edge of the square
+};
+
+struct Scene {
+  double time_s = 0;
+  Eigen::Vector2d table_size_m{2, 2};
+  std::vector<SceneBox> boxes;
+  std::vector<Eigen::Vector3d> wedge_vertices;  // 6 (prism) or none
+  bool has_tag = false;
+  SceneDecal tag;
+  SceneDecal marker;
+  Eigen::Isometry3d camera_in_table = Eigen::Isometry3d::Identity();
+};
+
+}  // namespace dock6d::world::sim

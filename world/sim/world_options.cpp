@@ -1,0 +1,350 @@
+// Loads the world file (see missions/worlds/default.yaml for every key).
+#include "world/sim/world_options.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "world/sim/chain_files.hpp"
+
+namespace dock6d::world::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+void read_physics(MapReader r, PhysicsOptions& p) {
+  r.get("step_s", p.step_s, 1e-5, 0.01);
+  r.get("gravity_m_s2", p.gravity_m_s2, 0, 100);
+  r.get("erp", p.erp, 0, 1);
+  r.get("cfm", p.cfm, 0, 1);
+  r.get("stepper", p.stepper);
+  if (p.stepper != "step" && p.stepper != "quickstep")
+    r.fail(r.node("stepper"), fmt::format("stepper '{}' (expected step or quickstep)", p.stepper));
+  r.get("quickstep_iterations", p.quickstep_iterations, 1, 10000);
+  r.get("contact_soft_erp", p.contact_soft_erp, 0, 1);
+  r.get("contact_soft_cfm", p.contact_soft_cfm, 0, 1);
+  r.get("contact_surface_layer_m", p.contact_surface_layer_m, 0, 0.01);
+  r.get("max_contacts_per_pair", p.max_contacts_per_pair, 1, 32);
+  r.finish();
+}
+
+void read_table(MapReader r, TableOptions& t) {
+  r.get("size_m", t.size_m);
+  r.get("tilt_deg", t.tilt_deg, -10, 10);
+  r.get("tilt_azimuth_deg", t.tilt_azimuth_deg);
+  r.get("friction", t.friction, 0, 10);
+  r.finish();
+}
+
+void read_pivot(MapReader r, PivotOptions& p) {
+  r.get("height_m", p.height_m, 0.05, 5);
+  r.get("static_friction_nm", p.static_friction_nm, 0, 10);
+  r.get("kinetic_friction_nm", p.kinetic_friction_nm, 0, 10);
+  r.get("viscous_nm_s", p.viscous_nm_s, 0, 10);
+  r.get("stick_speed_rad_s", p.stick_speed_rad_s, 0, 1);
+  if (const YAML::Node v = r.node("valleys")) {
+    if (!v.IsSequence()) r.fail(v, "'valleys' must be a list of {center_deg, width_deg, extra_friction_nm}");
+    p.valleys.clear();
+    for (const auto& e : v) {
+      MapReader vr(e, r.file(), "a friction valley");
+      FrictionValley fv;
+      vr.get("center_deg", fv.center_deg);
+      vr.get("width_deg", fv.width_deg, 1e-3, 360);
+      vr.get("extra_friction_nm", fv.extra_friction_nm, 0, 10);
+      vr.finish();
+      p.valleys.push_back(fv);
+    }
+  }
+  if (p.kinetic_friction_nm > p.static_friction_nm)
+    r.fail(r.self(), fmt::format("kinetic_friction_nm {} exceeds static_friction_nm {} (expected kinetic <= static)",
+                                 p.kinetic_friction_nm, p.static_friction_nm));
+  r.finish();
+}
+
+void read_bar(MapReader r, BarOptions& b) {
+  r.get("half_length_m", b.half_length_m, 0.05, 5);
+  r.get("mass_kg", b.mass_kg, 1e-3, 100);
+  r.get("section_m", b.section_m, 1e-3, 1);
+  r.finish();
+}
+
+void read_system_a(MapReader r, SystemAOptions& a) {
+  r.get("module_mass_kg", a.module_mass_kg, 1e-3, 100);
+  r.get("module_size_m", a.module_size_m);
+  r.get("wheel_mass_kg", a.wheel_mass_kg, 1e-3, 100);
+  r.get("wheel_radius_m", a.wheel_radius_m, 1e-3, 1);
+  r.get("wheel_max_speed_rad_s", a.wheel_max_speed_rad_s, 0, 10000);
+  r.get("wheel_max_torque_nm", a.wheel_max_torque_nm, 0, 100);
+  r.get("wheel_start_speed_rad_s", a.wheel_start_speed_rad_s, 0, 10000);
+  if (a.wheel_start_speed_rad_s > a.wheel_max_speed_rad_s)
+    r.fail(r.node("wheel_start_speed_rad_s"), "wheel_start_speed_rad_s exceeds wheel_max_speed_rad_s");
+  r.finish();
+}
+
+std::string resolve(const std::string& world_file, const std::string& rel) {
+  if (rel.empty()) return rel;
+  fs::path p(rel);
+  if (p.is_absolute()) return rel;
+  return (fs::path(world_file).parent_path() / p).lexically_normal().string();
+}
+
+void read_arm(MapReader r, ArmOptions& a) {
+  r.get("chain_file", a.chain_file);
+  r.get("initial_joints_deg", a.initial_joints_deg);
+  r.get("servo_gain_1_s", a.servo_gain_1_s, 0.1, 1e4);
+  r.get("friction", a.self_friction, 0, 10);
+  r.finish();
+}
+
+void read_target_module(MapReader r, TargetModuleOptions& t) {
+  r.get("module_file", t.module_file);
+  r.get("tag_id", t.tag_id, 0, 586);
+  r.get("tag_size_m", t.tag_size_m, 1e-3, 1);
+  r.get("tag_center_in_dock_m", t.tag_center_in_dock_m);
+  r.get("tag_yaw_deg", t.tag_yaw_deg);
+  r.get("marker_size_m", t.marker_size_m, 0, 1);
+  r.get("marker_center_in_dock_m", t.marker_center_in_dock_m);
+  r.get("friction", t.friction, 0, 10);
+  r.finish();
+}
+
+void read_dock(MapReader r, DockEnvelope& d) {
+  r.get("lateral_m", d.lateral_m, 0, 0.1);
+  r.get("axial_m", d.axial_m, 0, 0.1);
+  r.get("angular_deg", d.angular_deg, 0, 90);
+  r.get("twist_deg", d.twist_deg, 0, 180);
+  r.get("symmetry_deg", d.symmetry_deg, 1, 360);
+  r.finish();
+}
+
+void read_camera(MapReader r, CameraOptions& c) {
+  r.get("width_px", c.width_px, 16, 8192);
+  r.get("height_px", c.height_px, 16, 8192);
+  r.get("hfov_deg", c.hfov_deg, 1, 170);
+  r.get("fx", c.fx, 0, 1e6);
+  r.get("fy", c.fy, 0, 1e6);
+  r.get("cx", c.cx, 0, 1e6);
+  r.get("cy", c.cy, 0, 1e6);
+  if (r.has("distortion")) {
+    const YAML::Node n = r.node("distortion");
+    r.get("distortion", c.distortion);
+    if (!c.distortion.empty() && c.distortion.size() != 5)
+      r.fail(n, fmt::format("'distortion' has {} coefficients (expected 5: k1 k2 p1 p2 k3)",
+                            c.distortion.size()));
+  } else {
+    r.node("distortion");
+  }
+  r.get("fps", c.fps, 0.1, 1000);
+  r.get("near_m", c.near_m, 1e-4, 1);
+  r.finish();
+}
+
+struct NoiseTerm {
+  const char* key;
+  double NoiseProfile::*member;
+  double min, max;
+};
+
+constexpr NoiseTerm kNoiseTerms[] = {
+    {"encoder_noise_deg", &NoiseProfile::encoder_noise_deg, 0, 10},
+    {"encoder_resolution_deg", &NoiseProfile::encoder_resolution_deg, 0, 10},
+    {"backlash_deg", &NoiseProfile::backlash_deg, 0, 10},
+    {"wheel_speed_noise_rad_s", &NoiseProfile::wheel_speed_noise_rad_s, 0, 100},
+    {"friction_variation", &NoiseProfile::friction_variation, 0, 1},
+    {"friction_ripple_nm", &NoiseProfile::friction_ripple_nm, 0, 1},
+    {"table_tilt_deg", &NoiseProfile::table_tilt_deg, 0, 10},
+    {"pixel_noise_sigma", &NoiseProfile::pixel_noise_sigma, 0, 100},
+    {"blur_sigma_px", &NoiseProfile::blur_sigma_px, 0, 20},
+    {"exposure_gain", &NoiseProfile::exposure_gain, 0.01, 10},
+    {"exposure_jitter", &NoiseProfile::exposure_jitter, 0, 1},
+    {"camera_latency_s", &NoiseProfile::camera_latency_s, 0, 2},
+    {"frame_drop_probability", &NoiseProfile::frame_drop_probability, 0, 1},
+    {"intrinsics_error", &NoiseProfile::intrinsics_error, 0, 0.5},
+    {"target_placement_sigma_m", &NoiseProfile::target_placement_sigma_m, 0, 1},
+};
+
+void read_noise(MapReader r, NoiseProfile& n) {
+  for (const auto& t : kNoiseTerms) r.get(t.key, n.*(t.member), t.min, t.max);
+  r.finish();
+}
+
+std::string noise_term_names() {
+  std::string s;
+  for (const auto& t : kNoiseTerms) s += (s.empty() ? "" : ", ") + std::string(t.key);
+  return s;
+}
+
+NoiseProfile hardware_like_defaults() {
+  NoiseProfile n;
+  n.name = "hardware_like";
+  n.encoder_noise_deg = 0.15;
+  n.encoder_resolution_deg = 0.088;  // 12-bit
+  n.backlash_deg = 0.5;
+  n.wheel_speed_noise_rad_s = 0.05;
+  n.friction_variation = 0.2;
+  n.friction_ripple_nm = 0.004;
+  n.table_tilt_deg = 0.3;
+  n.pixel_noise_sigma = 3;
+  n.blur_sigma_px = 0.6;
+  n.exposure_gain = 1.0;
+  n.exposure_jitter = 0.05;
+  n.camera_latency_s = 0.05;
+  n.frame_drop_probability = 0.03;
+  n.intrinsics_error = 0.01;
+  n.target_placement_sigma_m = 0.0;
+  return n;
+}
+
+}  // namespace
+
+PinholeModel pinhole(const CameraOptions& c) {
+  PinholeModel m;
+  m.fx = c.fx > 0 ? c.fx : 0.5 * c.width_px / std::tan(0.5 * c.hfov_deg * M_PI / 180.0);
+  m.fy = c.fy > 0 ? c.fy : m.fx;
+  m.cx = c.cx > 0 ? c.cx : 0.5 * (c.width_px - 1);
+  m.cy = c.cy > 0 ? c.cy : 0.5 * (c.height_px - 1);
+  return m;
+}
+
+NoiseProfile noise_profile(const WorldOptions& world, const std::string& name) {
+  const auto it = world.noise_profiles.find(name);
+  if (it != world.noise_profiles.end()) return it->second;
+  std::string known;
+  for (const auto& kv : world.noise_profiles) known += (known.empty() ? "" : ", ") + kv.first;
+  throw WorldFileError(fmt::format("{}: unknown noise profile '{}' (expected one of: {})",
+                                   world.source_file, name, known));
+}
+
+NoiseProfile noise_from_yaml(const WorldOptions& world, const YAML::Node& node,
+                             const std::string& file) {
+  if (node.IsScalar()) {
+    const auto it = world.noise_profiles.find(node.Scalar());
+    if (it != world.noise_profiles.end()) return it->second;
+    std::string known;
+    for (const auto& kv : world.noise_profiles) known += (known.empty() ? "" : ", ") + kv.first;
+    throw WorldFileError(fmt::format("{}: unknown noise profile '{}' (expected one of: {}, or a mapping)",
+                                     where(file, node), node.Scalar(), known));
+  }
+  if (!node.IsMap())
+    throw WorldFileError(fmt::format("{}: noise must be a profile name or a mapping of noise terms",
+                                     where(file, node)));
+  NoiseProfile n;
+  for (const char* key : {"base", "profile"})  // both spellings start from a named profile
+    if (const YAML::Node base = node[key]) n = noise_from_yaml(world, base, file);
+  n.name = "custom";
+  MapReader r(node, file, "noise");
+  r.node("base");
+  r.node("profile");
+  read_noise(std::move(r), n);
+  return n;
+}
+
+NoiseProfile noise_with_terms(const WorldOptions& world, const std::string& profile,
+                              const std::map<std::string, double>& terms) {
+  NoiseProfile n = noise_profile(world, profile);
+  if (!terms.empty()) n.name = profile + "+custom";
+  for (const auto& [key, value] : terms) {
+    const NoiseTerm* term = nullptr;
+    for (const auto& t : kNoiseTerms)
+      if (key == t.key) term = &t;
+    if (!term)
+      throw WorldFileError(fmt::format("{}: unknown noise term '{}' (expected one of: {})",
+                                       world.source_file, key, noise_term_names()));
+    if (!(value >= term->min && value <= term->max))
+      throw WorldFileError(fmt::format("{}: noise term '{}' is {} (expected a number in [{}, {}])",
+                                       world.source_file, key, value, term->min, term->max));
+    n.*(term->member) = value;
+  }
+  return n;
+}
+
+TargetPlacement target_from_yaml(const YAML::Node& node, const std::string& file,
+                                 TargetPlacement t) {
+  MapReader r(node, file, "target");
+  r.get("position_m", t.position_m);
+  r.get("rpy_deg", t.rpy_deg);
+  r.get("on_wedge", t.on_wedge);
+  r.get("wedge_angle_deg", t.wedge_angle_deg, 0, 60);
+  r.get("wedge_footprint_m", t.wedge_footprint_m);
+  r.finish();
+  return t;
+}
+
+WorldOptions load_world_options(const std::string& path) {
+  if (!fs::exists(path)) throw WorldFileError(fmt::format("{}:1:1: cannot open world file", path));
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw WorldFileError(fmt::format("{}:{}:{}: {}", path, e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+  WorldOptions w;
+  w.source_file = path;
+  w.noise_profiles["ideal"] = NoiseProfile{};
+  w.noise_profiles["hardware_like"] = hardware_like_defaults();
+  if (root.IsNull()) return w;
+  MapReader r(root, path, "the world file");
+  r.get("seed", w.seed);
+  if (auto n = r.node("physics")) read_physics(MapReader(n, path, "physics"), w.physics);
+  if (auto n = r.node("table")) read_table(MapReader(n, path, "table"), w.table);
+  if (auto n = r.node("pivot")) read_pivot(MapReader(n, path, "pivot"), w.pivot);
+  if (auto n = r.node("bar")) read_bar(MapReader(n, path, "bar"), w.bar);
+  if (auto n = r.node("system_a")) read_system_a(MapReader(n, path, "system_a"), w.system_a);
+  if (auto n = r.node("arm")) read_arm(MapReader(n, path, "arm"), w.arm);
+  if (auto n = r.node("target_module"))
+    read_target_module(MapReader(n, path, "target_module"), w.target_module);
+  if (auto n = r.node("target")) w.target = target_from_yaml(n, path, w.target);
+  r.get("rig_start_deg", w.rig_start_deg, -360, 360);
+  if (auto n = r.node("dock")) read_dock(MapReader(n, path, "dock"), w.dock);
+  if (auto n = r.node("camera")) read_camera(MapReader(n, path, "camera"), w.camera);
+  if (auto n = r.node("noise_profiles")) {
+    MapReader pr(n, path, "noise_profiles");
+    for (const auto& kv : n) {
+      const std::string name = kv.first.Scalar();
+      NoiseProfile p = w.noise_profiles.count(name) ? w.noise_profiles[name] : NoiseProfile{};
+      p.name = name;
+      YAML::Node body = pr.node(name);
+      if (body.IsNull()) continue;
+      MapReader br(body, path, fmt::format("noise profile '{}'", name));
+      if (br.has("base")) {
+        const YAML::Node b = br.node("base");
+        p = noise_from_yaml(w, b, path);
+        p.name = name;
+      } else {
+        br.node("base");
+      }
+      read_noise(std::move(br), p);
+      w.noise_profiles[name] = p;
+    }
+    pr.finish();
+  }
+  const YAML::Node noise_node = r.node("noise");
+  if (noise_node) {
+    w.noise = noise_from_yaml(w, noise_node, path);
+  } else {
+    w.noise = w.noise_profiles["ideal"];
+  }
+  r.finish();
+
+  if (!w.arm.chain_file.empty()) {
+    const std::string f = resolve(path, w.arm.chain_file);
+    w.arm.chain_file = f;
+    w.arm.chain = load_arm_chain(f);
+  }
+  if (!w.target_module.module_file.empty()) {
+    const std::string f = resolve(path, w.target_module.module_file);
+    w.target_module.module_file = f;
+    w.target_module.module = load_target_module(f);
+  }
+  if (!w.arm.initial_joints_deg.empty() &&
+      static_cast<int>(w.arm.initial_joints_deg.size()) != w.arm.chain.dof())
+    throw WorldFileError(fmt::format(
+        "{}: arm.initial_joints_deg has {} values but the chain has {} joints (expected one per joint)",
+        where(path, root["arm"]["initial_joints_deg"]), w.arm.initial_joints_deg.size(),
+        w.arm.chain.dof()));
+  return w;
+}
+
+}  // namespace dock6d::world::sim
