@@ -165,3 +165,30 @@ TEST(ScenarioFile, RandomRowIsDeterministicPerSeedAndStaysOnTheCircle) {
 
 }  // namespace
 }  // namespace dock6d::tools
+
+namespace dock6d::tools {
+namespace {
+
+TEST(Table1File, HasThePapersNineRows) {
+  const ScenarioFile f = load_scenario_file(std::string(DOCK6D_SOURCE_DIR) + "/missions/scenarios/table1.yaml");
+  ASSERT_EQ(f.scenarios.size(), 9u);
+  const std::vector<std::pair<std::string, std::string>> rows = {
+      {"C-1", "near"}, {"C-1", "far"},   {"C-2", "left"}, {"C-2", "right"}, {"C-3", "back"},
+      {"C-3", "front"}, {"C-3", "left"}, {"C-3", "right"}, {"C-4", "*"}};
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(f.scenarios[i].category, rows[i].first);
+    EXPECT_EQ(f.scenarios[i].setting, rows[i].second);
+    EXPECT_EQ(f.scenarios[i].arm_start_deg.size(), 6u);
+  }
+  for (int i = 4; i < 8; ++i) {
+    EXPECT_TRUE(f.scenarios[i].on_wedge);
+    EXPECT_DOUBLE_EQ(f.scenarios[i].wedge_angle_deg, 25.0);
+  }
+  EXPECT_FALSE(f.scenarios[8].random_from.empty());
+  // C-4 draws differ per seed and the start pose is C-4's own (the far pose).
+  const ResolvedScenario a = resolve_scenario(f, f.scenarios[8], 9001);
+  EXPECT_EQ(a.arm_start_deg, f.scenarios[8].arm_start_deg);
+}
+
+}  // namespace
+}  // namespace dock6d::tools

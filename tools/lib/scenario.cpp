@@ -44,7 +44,7 @@ const std::set<std::string>& known_keys() {
       "name",          "category",      "setting",   "target",
       "rig_start_deg", "noise",         "runs",      "seed",
       "on_wedge",      "wedge_angle_deg", "time_limit_s", "random_from",
-      "random_rig_offset_deg"};
+      "random_rig_offset_deg", "arm_start_deg"};
   return keys;
 }
 
@@ -205,6 +205,17 @@ void read_fields(const YAML::Node& m, Problems& p, Scenario* s, bool is_defaults
       for (const auto& e : v) {
         std::string n;
         if (read_string(e, p, "random_from", &n)) s->random_from.push_back(n);
+      }
+    } else if (key == "arm_start_deg") {
+      if (!v.IsSequence() || v.size() == 0 || v.size() > 64) {
+        p.add(v.Mark(), "'arm_start_deg' must be a list of joint angles in degrees (expected e.g. "
+                        "[63, 0, -63, -63, 0, 63])");
+        continue;
+      }
+      s->arm_start_deg.clear();
+      for (const auto& e : v) {
+        double d = 0;
+        if (read_double(e, p, key, &d)) s->arm_start_deg.push_back(d);
       }
     } else if (key == "random_rig_offset_deg") {
       Eigen::Vector3d tmp;
@@ -368,6 +379,7 @@ ResolvedScenario resolve_scenario(const ScenarioFile& file, const Scenario& scen
   r.on_wedge = scenario.on_wedge;
   r.wedge_angle_deg = scenario.on_wedge ? scenario.wedge_angle_deg : 0.0;
   r.rig_start_deg = scenario.rig_start_deg;
+  r.arm_start_deg = scenario.arm_start_deg;
   if (scenario.random_from.empty()) return r;
 
   // A stream of its own (seed mixed with a constant) so that the world's
@@ -382,6 +394,7 @@ ResolvedScenario resolve_scenario(const ScenarioFile& file, const Scenario& scen
                             unit_draw(rng) * (scenario.random_rig_offset_max_deg -
                                               scenario.random_rig_offset_min_deg);
   r.drawn_from = from;
+  if (r.arm_start_deg.empty()) r.arm_start_deg = src->arm_start_deg;
   r.on_wedge = src->on_wedge;
   r.wedge_angle_deg = src->on_wedge ? src->wedge_angle_deg : 0.0;
   // The source row's placement is relative to the arm at the source row's

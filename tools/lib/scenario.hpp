@@ -11,6 +11,7 @@
 //       on_wedge: true            # the target rests on a wedge it falls off if pushed
 //       wedge_angle_deg: 25
 //       rig_start_deg: 3.0
+//       arm_start_deg: [81.3, 0, -81.3, -81.3, 0, 81.3]   # search pose (default: the world's)
 //       noise: ideal              # or hardware_like, or {profile: hardware_like, term: value, ...}
 //                                 # (`base:` is accepted for `profile:`, as the world file says it)
 //       runs: 10
@@ -67,6 +68,8 @@ struct Scenario {
   bool on_wedge = false;
   double wedge_angle_deg = 25.0;
   double time_limit_s = 240.0;
+  // The arm's joint angles at the start (the search pose); empty: the world's.
+  std::vector<double> arm_start_deg;
   // C-4: non-empty means "draw the placement per seed from these rows".
   std::vector<std::string> random_from;
   double random_rig_offset_min_deg = 40.0;
@@ -91,6 +94,7 @@ struct ResolvedScenario {
   bool on_wedge = false;
   double wedge_angle_deg = 0.0;
   double rig_start_deg = 0.0;
+  std::vector<double> arm_start_deg;  // empty: the world's
   std::uint64_t seed = 1;
 };
 
