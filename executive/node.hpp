@@ -169,6 +169,7 @@ class Node {
     status_ = s;
     if (s != before) {
       last_status_ = s;
+      halted_ = false;
       context_->notify(*this, s, false);
     }
     return s;
@@ -179,7 +180,7 @@ class Node {
     if (status_ == Status::kRunning) {
       on_halt();
       status_ = Status::kIdle;
-      last_status_ = Status::kIdle;
+      halted_ = true;
       context_->notify(*this, Status::kIdle, true);
     } else {
       status_ = Status::kIdle;
@@ -189,6 +190,8 @@ class Node {
   Status status() const { return status_; }
   // The last status it reported (stays SUCCESS/FAILURE after a reset), for views.
   Status last_status() const { return last_status_; }
+  // True if the last thing that happened to it was a halt while RUNNING.
+  bool halted() const { return halted_; }
   // Valid when the last reported status is FAILURE.
   const FailureReason& failure() const { return failure_; }
   const std::string& type() const { return type_; }
@@ -224,6 +227,7 @@ class Node {
  private:
   Status status_ = Status::kIdle;
   Status last_status_ = Status::kIdle;
+  bool halted_ = false;
   TreeContext* context_;
   Blackboard* blackboard_;
   std::string type_;

@@ -66,6 +66,7 @@ std::vector<std::string> TraceRecorder::lines_for(const std::string& label) cons
 namespace {
 
 std::string status_text(const Node& n) {
+  if (n.halted()) return "HALTED";
   std::string s(to_string(n.last_status()));
   if (n.last_status() == Status::kFailure && !n.failure().empty()) {
     s += " " + n.failure().code;
@@ -120,6 +121,7 @@ void dot_nodes(const Node& n, int& next, std::string& out) {
     case Status::kRunning: fill = "lightyellow"; break;
     case Status::kIdle: break;
   }
+  if (n.halted()) fill = "lightgrey";
   std::string label = n.label();
   if (!n.summary().empty()) label += "\\n" + dot_escape(n.summary());
   out += fmt::format("  n{} [label=\"{}\\n{}\", fillcolor={}];\n", id, label,

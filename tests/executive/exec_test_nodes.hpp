@@ -1,0 +1,44 @@
+// Node types made for the executive's tests: `act` (an action) and `cond`
+// (a condition), both meant to be scripted by the MissionHarness, plus a
+// `probe` action with one parameter of every built-in type.
+#pragma once
+
+#include <memory>
+
+#include "executive/builtin_nodes.hpp"
+#include "executive/testing/harness.hpp"
+
+namespace dock6d::exec::test {
+
+class Unscripted final : public SyncActionNode {
+ public:
+  using SyncActionNode::SyncActionNode;
+
+ private:
+  Status run() override { return Status::kSuccess; }
+};
+
+inline void register_test_nodes(Registry& r) {
+  register_builtin_nodes(r);
+  r.add(NodeType("act", NodeKind::kAction, "test action (scripted)").make<Unscripted>());
+  r.add(NodeType("cond", NodeKind::kCondition, "test condition (scripted)").make<Unscripted>());
+  r.add(NodeType("probe", NodeKind::kAction, "test action with typed parameters")
+            .input<bool>("flag", false, "a bool")
+            .input<int>("count", 1, "an int")
+            .at_least(0)
+            .input<double>("gain", 0.5, "a double")
+            .input<std::string>("mode", "fast", "a string")
+            .one_of({"fast", "slow"})
+            .input<std::vector<double>>("offsets", std::vector<double>{}, "a double[]")
+            .output<double>("out", "written value")
+            .optional()
+            .make<Unscripted>());
+}
+
+inline std::unique_ptr<testing::MissionHarness> make_harness() {
+  return std::make_unique<testing::MissionHarness>(register_test_nodes);
+}
+
+using Lines = std::vector<std::string>;
+
+}  // namespace dock6d::exec::test

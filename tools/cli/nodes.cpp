@@ -1,0 +1,61 @@
+// `dock6d nodes`: every registered node type with its parameters, printed
+// from the declarations in the registry (the same ones validation uses).
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "executive/builtin_nodes.hpp"
+#include "tools/cli/command.hpp"
+#include "tools/cli/mission_registry.hpp"
+
+namespace dock6d::cli {
+
+exec::Registry make_mission_registry() {
+  exec::Registry registry;
+  exec::register_builtin_nodes(registry);
+  return registry;
+}
+
+namespace {
+
+std::string children_text(const exec::NodeType& t) {
+  switch (t.child_shape()) {
+    case exec::Shape::kLeaf: return "";
+    case exec::Shape::kChildren:
+      return t.max_children() == exec::kUnbounded
+                 ? fmt::format("children: a list of {} or more nodes", t.min_children())
+                 : fmt::format("children: {} to {} nodes", t.min_children(), t.max_children());
+    case exec::Shape::kChild: return "child: NODE";
+    case exec::Shape::kRecover: return "child: NODE; on: {failure_code: NODE, ...; failure: NODE for any}";
+    case exec::Shape::kStates: return "states: {NAME: {tree: NODE, on: {success|failure|CODE: NAME|SUCCESS|FAILURE}}}";
+    case exec::Shape::kSubtree: return "remap: {inner_name: \"{outer_name}\" or a literal}";
+  }
+  return "";
+}
+
+int run_nodes() {
+  const exec::Registry registry = make_mission_registry();
+  for (const exec::NodeType* t : registry.types()) {
+    std::cout << fmt::format("{} ({}): {}\n", t->name(), exec::to_string(t->kind()), t->meaning());
+    std::size_t width = 4;
+    for (const auto& p : t->params()) width = std::max(width, p.name.size());
+    for (const auto& p : t->params())
+      std::cout << fmt::format("    {:<{}}  {}: {}\n", p.name, width, exec::describe_param(p), p.meaning);
+    if (auto c = children_text(*t); !c.empty()) std::cout << "    " << c << "\n";
+  }
+  std::cout << "Every node also takes `name` (its label in traces). Value types: ";
+  bool first = true;
+  for (const auto* v : exec::builtin_value_types()) {
+    std::cout << (first ? "" : ", ") << v->name;
+    first = false;
+  }
+  std::cout << ".\n";
+  return kExitSuccess;
+}
+
+const Command nodes_cmd{"nodes", "List every node type with its parameters", [](CLI::App&) {
+                          return [] { return run_nodes(); };
+                        }};
+
+}  // namespace
+}  // namespace dock6d::cli

@@ -1,0 +1,114 @@
+// `dock6d run MISSION.yaml [--out DIR] [--seed N]`: runs a mission on a
+// simulated clock and writes trace.jsonl, tree.txt and summary.json into
+// --out. This first version runs executive-only missions (built-in nodes);
+// the robot world comes with the skills. Exit 0 success, 1 failure, 2 bad input.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "executive/loader.hpp"
+#include "executive/trace.hpp"
+#include "tools/cli/command.hpp"
+#include "tools/cli/mission_registry.hpp"
+#include "tools/lib/results.hpp"
+
+namespace dock6d::cli {
+namespace {
+
+struct RunArgs {
+  std::string mission;
+  std::string out;
+  std::uint64_t seed = 0;
+};
+
+int run_mission(const RunArgs& a) {
+  namespace fs = std::filesystem;
+  const auto wall_start = std::chrono::steady_clock::now();
+  tools::RunSummary summary;
+  summary.mission = a.mission;
+  summary.seed = a.seed;
+  if (!a.out.empty()) {
+    std::error_code ec;
+    fs::create_directories(a.out, ec);
+    if (ec) {
+      std::cerr << "dock6d run: cannot create --out " << a.out << ": " << ec.message() << "\n";
+      return kExitBadInput;
+    }
+  }
+  const auto wall_s = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
+  const auto write_summary = [&] {
+    summary.wall_time_s = wall_s();
+    if (!a.out.empty()) tools::write_summary_json((fs::path(a.out) / "summary.json").string(), summary);
+  };
+
+  const exec::Registry registry = make_mission_registry();
+  exec::LoadResult loaded = exec::load_mission_file(a.mission, registry);
+  if (!loaded.ok()) {
+    std::cerr << loaded.report();
+    summary.status = "error";
+    summary.failure_reason = "invalid_mission";
+    summary.failure_message = loaded.diagnostics.front().to_string();
+    write_summary();
+    return kExitBadInput;
+  }
+  exec::Tree& tree = *loaded.tree;
+  summary.mission = tree.mission();
+  std::unique_ptr<exec::JsonlTraceFile> trace;
+  if (!a.out.empty()) {
+    trace = std::make_unique<exec::JsonlTraceFile>((fs::path(a.out) / "trace.jsonl").string());
+    if (!trace->is_open()) {
+      std::cerr << "dock6d run: cannot write " << a.out << "/trace.jsonl\n";
+      return kExitBadInput;
+    }
+    tree.context().add_sink(trace.get());
+  }
+  exec::RunResult result;
+  try {
+    result = exec::run_simulated(tree);
+  } catch (const std::exception& e) {
+    std::cerr << "dock6d run: error: " << e.what() << "\n";
+    summary.status = "error";
+    summary.failure_reason = "exception";
+    summary.failure_message = e.what();
+    write_summary();
+    return kExitBadInput;
+  }
+  summary.sim_time_s = result.sim_time_s;
+  if (result.status == exec::Status::kSuccess) {
+    summary.status = "success";
+  } else {
+    summary.status = "failure";
+    summary.failure_reason = result.reason.code;
+    summary.failure_message = result.reason.message;
+  }
+  if (!a.out.empty()) {
+    std::ofstream((fs::path(a.out) / "tree.txt").string()) << exec::render_ascii(tree.root());
+  }
+  write_summary();
+  if (result.status == exec::Status::kSuccess) {
+    std::cout << fmt::format("mission '{}' succeeded in {} s of mission time ({} ticks)\n",
+                             tree.mission(), exec::format_double(result.sim_time_s), result.ticks);
+    return kExitSuccess;
+  }
+  std::cout << fmt::format("mission '{}' failed: {}: {} (at {}, t = {} s)\n", tree.mission(),
+                           result.reason.code, result.reason.message, result.reason.node,
+                           exec::format_double(result.sim_time_s));
+  return kExitFailure;
+}
+
+const Command run_cmd{"run", "Run a mission (simulated clock) and write its results", [](CLI::App& sub) {
+                        auto a = std::make_shared<RunArgs>();
+                        sub.add_option("mission", a->mission, "mission file")->required();
+                        sub.add_option("--out", a->out, "folder for trace.jsonl, tree.txt, summary.json");
+                        sub.add_option("--seed", a->seed, "random seed (recorded in summary.json)");
+                        return [a] { return run_mission(*a); };
+                      }};
+
+}  // namespace
+}  // namespace dock6d::cli
