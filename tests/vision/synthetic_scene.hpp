@@ -154,8 +154,14 @@ class SceneRenderer {
     for (const auto& p : img_pts) dst.emplace_back((p.x + 0.5) * S - 0.5, (p.y + 0.5) * S - 0.5);
     const float e = n * U - 0.5f;  // far texture edge, OpenCV pixel coordinates
     src = {{-0.5f, -0.5f}, {e, -0.5f}, {e, e}, {-0.5f, e}};
+    // Warp only into the tag's bounding box (the rest is untouched anyway).
+    const cv::Rect roi = (cv::boundingRect(dst) + cv::Point(-2, -2) + cv::Size(4, 4)) &
+                         cv::Rect(0, 0, big.cols, big.rows);
+    if (roi.area() <= 0) return;
+    for (auto& d : dst) d -= cv::Point2f(float(roi.x), float(roi.y));
     const cv::Mat H = cv::getPerspectiveTransform(src, dst);
-    cv::warpPerspective(tex_bgr, big, H, big.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+    cv::Mat target = big(roi);
+    cv::warpPerspective(tex_bgr, target, H, roi.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
   }
 
   // Applies the lens distortion: every output (distorted) pixel looks up
