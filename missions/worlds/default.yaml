@@ -10,7 +10,7 @@ physics:
   step_s: 0.001                  # fixed step (1 kHz)
   gravity_m_s2: 9.81
   erp: 0.2                       # joint error reduction per step
-  cfm: 1.0e-9                    # constraint force mixing (stiff joints)
+  cfm: 1.0e-7                    # constraint force mixing (stiff joints)
   stepper: step                  # step (dWorldStep, exact LCP: servos, contacts) | quickstep
   quickstep_iterations: 50       # only for quickstep
   contact_soft_erp: 0.2
@@ -51,7 +51,7 @@ arm:                             # system B, hanging from the bar end
   # Start (search) pose: the arm folded into a Z with the end dock facing
   # down 0.33 m over the table; the camera looks down from 0.18 m over the
   # target's top. (All zero hangs straight down to 0.134 m, into the target.)
-  initial_joints_deg: [-60, 0, 90, 60, 0, -90]
+  initial_joints_deg: [-60, 0, 85, 60, 0, -85]
   servo_gain_1_s: 30             # position servo: speed = gain * error, within the joint's limits
   friction: 0.6                  # arm links on target or table
 

@@ -882,9 +882,18 @@ struct SimWorld::Impl {
     return true;
   }
 
+  // The target counts only while it is latched to the arm.
+  bool on_rig(dBodyID b) const {
+    if (latch_joint) return true;
+    for (const auto& l : target_links)
+      if (bodies[static_cast<std::size_t>(l.body)] == b) return false;
+    return true;
+  }
+
   double inertia_about_pivot() const {
     double izz = 0;
     for (dBodyID b : bodies) {
+      if (!on_rig(b)) continue;
       dMass m;
       dBodyGetMass(b, &m);
       const Iso p = body_pose(b);
