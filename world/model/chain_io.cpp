@@ -328,4 +328,19 @@ std::string default_data_path(const std::string& file_name) {
   return (std::filesystem::path(default_data_dir()) / file_name).string();
 }
 
+Chain load_default_arm(int modules) {
+  if (modules < 1) throw std::invalid_argument(fmt::format("an arm needs >= 1 module, not {}", modules));
+  Chain arm = load_chain(default_data_path("arm_2modules.yaml"));
+  if (modules < 2) {
+    arm.modules.resize(1);
+    arm.connections.resize(1);
+    arm.name = "arm_1module";
+    return arm;
+  }
+  const ModuleSpec mod = load_module(default_data_path("superbot_module.yaml"));
+  for (int i = 2; i < modules; ++i) arm.append(mod, mated_connection());
+  if (modules > 2) arm.name = fmt::format("arm_{}modules", modules);
+  return arm;
+}
+
 }  // namespace dock6d::world::model

@@ -49,4 +49,9 @@ Chain parse_chain(const std::string& yaml_text, const std::string& file_label,
 std::string default_data_dir();
 std::string default_data_path(const std::string& file_name);
 
+// The default arm (arm_2modules.yaml) grown to `modules` modules by
+// appending superbot_module.yaml with mated_connection(0) (what aggregation
+// does); 3 DOF per module. Throws std::invalid_argument if modules < 1.
+Chain load_default_arm(int modules = 2);
+
 }  // namespace dock6d::world::model
