@@ -104,6 +104,12 @@ std::string describe(const YAML::Node& n) {
   return "a mapping";
 }
 
+// "an int", "a double".
+std::string a_(std::string_view type) {
+  const bool vowel = !type.empty() && std::string_view("aeiou").find(type[0]) != std::string_view::npos;
+  return fmt::format("{} {}", vowel ? "an" : "a", type);
+}
+
 std::string join(const std::vector<std::string>& v) {
   std::string s;
   for (std::size_t i = 0; i < v.size(); ++i) s += fmt::format("{}{}", i ? ", " : "", v[i]);
@@ -132,6 +138,7 @@ struct Scope {
   Blackboard* bb = nullptr;
   std::map<std::string, const ValueType*> known;  // provided names: blackboard, remaps
   std::map<std::string, const ValueType*> written;
+  std::set<std::string> remapped;  // set by the including subtree: they win over blackboard: defaults
   struct Read {
     std::string name;
     const ValueType* want;
@@ -287,6 +294,7 @@ class Loader {
                           describe(v), expected));
         continue;
       }
+      if (s.remapped.contains(key)) continue;
       if (s.known.contains(key)) {
         error(s, mark(k, bb.Mark()), fmt::format("duplicate blackboard entry '{}' (expected each name once)", key));
         continue;
@@ -303,8 +311,8 @@ class Loader {
     for (const auto& r : s.reads) {
       if (r.name == kFailureCodeKey || r.name == kFailureMessageKey || r.name == kFailureNodeKey) {
         if (r.want != &value_type<std::string>() && r.want != &value_type<Value>())
-          error(s, r.mark, fmt::format("reference '{{{}}}' is a string entry, but {} is {} (expected a {} entry)",
-                                       r.name, r.what, r.want->name, r.want->name));
+          error(s, r.mark, fmt::format("reference '{{{}}}' is a string entry, but {} is {} (expected {} entry)",
+                                       r.name, r.what, r.want->name, a_(r.want->name)));
         continue;
       }
       const ValueType* have = nullptr;
@@ -320,8 +328,8 @@ class Loader {
       const ValueType* any = &value_type<Value>();
       if (have == any || r.want == any || have == r.want) continue;
       if (r.want == &value_type<double>() && have == &value_type<int>()) continue;
-      error(s, r.mark, fmt::format("reference '{{{}}}' is a {} entry, but {} is {} (expected a {} entry)",
-                                   r.name, have->name, r.what, r.want->name, r.want->name));
+      error(s, r.mark, fmt::format("reference '{{{}}}' is {} entry, but {} is {} (expected {} entry)",
+                                   r.name, a_(have->name), r.what, r.want->name, a_(r.want->name)));
     }
   }
 
@@ -344,8 +352,8 @@ class Loader {
       if (auto it = s.known.find(name); it != s.known.end()) have = it->second;
       else if (auto w = s.written.find(name); w != s.written.end()) have = w->second;
       if (have && have != any && spec.type != any && have != spec.type) {
-        error(s, m, fmt::format("output {} writes {} to '{}', which holds {} (expected a {} entry)",
-                                what, spec.type->name, name, have->name, spec.type->name));
+        error(s, m, fmt::format("output {} writes {} to '{}', which holds {} (expected {} entry)",
+                                what, spec.type->name, name, have->name, a_(spec.type->name)));
         return false;
       }
       if (!have || have == any) s.written[name] = spec.type;
@@ -821,6 +829,7 @@ class Loader {
           if (!outer.empty()) {
             scope_bb->remap(name, *s.bb, outer);
             inner.known[name] = &value_type<Value>();
+            inner.remapped.insert(name);
             ref_remaps.emplace_back(name, outer);
             ref_marks.push_back(mark(v, rm));
           } else {
@@ -833,6 +842,7 @@ class Loader {
               continue;
             }
             inner.known[name] = value.type;
+            inner.remapped.insert(name);
             scope_bb->set_value(name, std::move(value));
           }
         }

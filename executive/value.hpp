@@ -75,10 +75,21 @@ bool parse_any(const YAML::Node& n, std::any& out) {
 
 // The ValueType of T; one object per T in the whole program, so ValueType
 // pointers compare equal exactly when the types are the same.
+namespace detail {
+template <class T>
+constexpr auto parser() -> bool (*)(const YAML::Node&, std::any&) {
+  if constexpr (HasParse<T>) {
+    return &parse_any<T>;
+  } else {
+    return nullptr;
+  }
+}
+}  // namespace detail
+
 template <class T>
 const ValueType& value_type() {
   static const ValueType info{ValueTraits<T>::name, &typeid(T), &detail::format_any<T>,
-                              detail::HasParse<T> ? &detail::parse_any<T> : nullptr};
+                              detail::parser<T>()};
   return info;
 }
 template <>
