@@ -132,6 +132,8 @@ std::string written(const YAML::Node& n) {
   return "{...}";
 }
 
+YAML::Node undefined() { return YAML::Node(YAML::NodeType::Undefined); }
+
 struct Scope {
   std::string file;  // as shown in diagnostics
   fs::path dir;
@@ -223,7 +225,7 @@ class Loader {
     }
     static const std::vector<std::string> kKeys = {"mission", "description", "blackboard",
                                                    "tree", "tick_period_s", "max_time_s"};
-    YAML::Node tree_yaml, blackboard;
+    YAML::Node tree_yaml = undefined(), blackboard = undefined();
     bool have_mission = false;
     std::set<std::string> seen;
     for (auto it = doc.begin(); it != doc.end(); ++it) {
@@ -401,7 +403,7 @@ class Loader {
     }
     for (const auto& c : spec.checks) {
       if (!c.ok(pv.literal)) {
-        error(s, m, fmt::format("parameter {} has a bad value {} (expected {})", what,
+        error(s, m, fmt::format("parameter {} has a bad value '{}' (expected {})", what,
                                 pv.literal.format(), c.text));
         return false;
       }
@@ -459,7 +461,8 @@ class Loader {
     // Split the body into parameters and the structural keys of the shape.
     const Shape shape = type->child_shape();
     std::vector<std::pair<YAML::Node, YAML::Node>> params;
-    YAML::Node children, child, on, states, remap;
+    YAML::Node children = undefined(), child = undefined(), on = undefined(), states = undefined(),
+               remap = undefined();
     const YAML::Mark bm = mark(body, km);
     if (shape == Shape::kChildren && body.IsSequence()) {
       children = body;
@@ -693,7 +696,7 @@ class Loader {
         ok = false;
         continue;
       }
-      YAML::Node tree, on;
+      YAML::Node tree = undefined(), on = undefined();
       for (auto f = st.begin(); f != st.end(); ++f) {
         const std::string k = f->first.IsScalar() ? f->first.Scalar() : "";
         if (k == "tree") tree = f->second;

@@ -126,7 +126,7 @@ class Parallel final : public Node {
     const int t = a.literal<int>(name);
     if (t == -1) return n;
     if (t < 1 || t > n)
-      throw BuildError(fmt::format("parameter '{}' of 'parallel' has a bad value {} (expected -1 "
+      throw BuildError(fmt::format("parameter '{}' of 'parallel' has a bad value '{}' (expected -1 "
                                    "for all, or 1 to {}, the number of children)",
                                    name, t, n));
     return t;
