@@ -23,8 +23,10 @@ bool MapReader::has(const std::string& key) const { return static_cast<bool>(nod
 
 YAML::Node MapReader::node(const std::string& key) {
   used_.insert(key);
-  const YAML::Node n = node_[key];
-  return n ? n : YAML::Node();
+  // Through a const node: a missing key gives an undefined node (false),
+  // not a Null one, and nothing is inserted.
+  const YAML::Node& map = node_;
+  return map[key];
 }
 
 void MapReader::fail(const YAML::Node& at, const std::string& message) const {

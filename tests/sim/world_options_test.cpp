@@ -1,0 +1,121 @@
+// The world file loader (issue 4): defaults, noise profiles, scenario
+// overrides, and file:line:column errors for bad data.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "world/sim/world_options.hpp"
+
+namespace dock6d::world::sim {
+namespace {
+
+const std::string kDefault = std::string(DOCK6D_SOURCE_DIR) + "/missions/worlds/default.yaml";
+
+std::string write_world(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "dock6d_world_options_test";
+  std::filesystem::create_directories(dir);
+  const auto path = (dir / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string error_of(const std::string& path) {
+  try {
+    load_world_options(path);
+  } catch (const WorldFileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(WorldOptions, DefaultFileLoadsTheApparatus) {
+  const WorldOptions w = load_world_options(kDefault);
+  EXPECT_DOUBLE_EQ(w.bar.half_length_m, 0.5);
+  EXPECT_DOUBLE_EQ(w.physics.step_s, 0.001);
+  EXPECT_EQ(w.arm.chain.dof(), 6);
+  EXPECT_EQ(w.target_module.module.dof(), 3);
+  EXPECT_EQ(w.camera.width_px, 640);
+  EXPECT_DOUBLE_EQ(w.camera.fps, 15);
+  EXPECT_EQ(w.noise.name, "ideal");
+  ASSERT_TRUE(w.noise_profiles.count("hardware_like"));
+  EXPECT_GT(w.noise_profiles.at("hardware_like").backlash_deg, 0);
+  const PinholeModel k = pinhole(w.camera);
+  EXPECT_NEAR(2 * std::atan(320 / k.fx) * 180 / M_PI, 65, 1e-9);
+  EXPECT_DOUBLE_EQ(k.cx, 319.5);
+}
+
+TEST(WorldOptions, UnknownKeyIsAnErrorWithItsPosition) {
+  const auto path = write_world("typo.yaml", "pivot:\n  height_m: 0.5\n  static_frction_nm: 0.1\n");
+  const std::string e = error_of(path);
+  EXPECT_NE(e.find(path + ":3:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'static_frction_nm'"), std::string::npos) << e;
+  EXPECT_NE(e.find("static_friction_nm"), std::string::npos) << "lists the known keys: " << e;
+}
+
+TEST(WorldOptions, WrongTypesAndRangesSayWhatWasExpected) {
+  auto e = error_of(write_world("type.yaml", "bar:\n  mass_kg: heavy\n"));
+  EXPECT_NE(e.find(":2:12: 'mass_kg' must be a number"), std::string::npos) << e;
+  e = error_of(write_world("range.yaml", "camera:\n  fps: -3\n"));
+  EXPECT_NE(e.find(":2:8: 'fps' is -3 (expected a number in"), std::string::npos) << e;
+  e = error_of(write_world("vec.yaml", "target:\n  position_m: [1, 2]\n"));
+  EXPECT_NE(e.find("'position_m' must be a list of 3 numbers"), std::string::npos) << e;
+  e = error_of(write_world("syntax.yaml", "pivot: {height_m: [\n"));
+  EXPECT_NE(e.find("syntax.yaml:"), std::string::npos) << e;
+  e = error_of(write_world("friction.yaml", "pivot:\n  static_friction_nm: 0.01\n  kinetic_friction_nm: 0.02\n"));
+  EXPECT_NE(e.find("kinetic_friction_nm 0.02 exceeds static_friction_nm"), std::string::npos) << e;
+  e = error_of(write_world("chain.yaml", "arm:\n  chain_file: no_such_chain.yaml\n"));
+  EXPECT_NE(e.find("no_such_chain.yaml"), std::string::npos) << e;
+  e = error_of("/no/such/world.yaml");
+  EXPECT_NE(e.find("/no/such/world.yaml:1:1: cannot open"), std::string::npos) << e;
+}
+
+TEST(WorldOptions, NoiseProfilesByNameTermsOrMapping) {
+  const WorldOptions w = load_world_options(kDefault);
+  EXPECT_EQ(noise_profile(w, "ideal").pixel_noise_sigma, 0);
+  EXPECT_GT(noise_profile(w, "hardware_like").pixel_noise_sigma, 0);
+  try {
+    noise_profile(w, "noisy");
+    ADD_FAILURE() << "expected an error";
+  } catch (const WorldFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected one of: hardware_like, ideal"), std::string::npos) << e.what();
+  }
+  const NoiseProfile t = noise_with_terms(w, "hardware_like", {{"pixel_noise_sigma", 7}});
+  EXPECT_EQ(t.pixel_noise_sigma, 7);
+  EXPECT_EQ(t.backlash_deg, noise_profile(w, "hardware_like").backlash_deg);
+  EXPECT_THROW(noise_with_terms(w, "ideal", {{"pixel_noize", 1}}), WorldFileError);
+  EXPECT_THROW(noise_with_terms(w, "ideal", {{"frame_drop_probability", 2}}), WorldFileError);
+
+  const YAML::Node m = YAML::Load("{profile: hardware_like, blur_sigma_px: 2.5}");
+  const NoiseProfile n = noise_from_yaml(w, m, "scenario.yaml");
+  EXPECT_EQ(n.blur_sigma_px, 2.5);
+  EXPECT_GT(n.encoder_noise_deg, 0);
+  const YAML::Node bad = YAML::Load("{blur_sigma: 2.5}");
+  EXPECT_THROW(noise_from_yaml(w, bad, "scenario.yaml"), WorldFileError);
+}
+
+TEST(WorldOptions, CustomProfilesInTheFileAndScenarioTargets) {
+  const auto path = write_world("profiles.yaml",
+                                "noise_profiles:\n"
+                                "  blurry: {base: hardware_like, blur_sigma_px: 3}\n"
+                                "  drops: {frame_drop_probability: 0.5}\n"
+                                "noise: blurry\n");
+  const WorldOptions w = load_world_options(path);
+  EXPECT_EQ(w.noise.name, "blurry");
+  EXPECT_EQ(w.noise.blur_sigma_px, 3);
+  EXPECT_GT(w.noise.backlash_deg, 0);
+  EXPECT_EQ(noise_profile(w, "drops").frame_drop_probability, 0.5);
+  EXPECT_EQ(noise_profile(w, "drops").backlash_deg, 0);
+
+  const TargetPlacement t = target_from_yaml(
+      YAML::Load("{position_m: [0.6, 0.1, 0], rpy_deg: [0, 0, 30], on_wedge: true, wedge_angle_deg: 20}"),
+      "s.yaml");
+  EXPECT_TRUE(t.on_wedge);
+  EXPECT_EQ(t.wedge_angle_deg, 20);
+  EXPECT_EQ(t.position_m.x(), 0.6);
+  EXPECT_EQ(t.rpy_deg.z(), 30);
+  EXPECT_THROW(target_from_yaml(YAML::Load("{position: [0, 0, 0]}"), "s.yaml"), WorldFileError);
+}
+
+}  // namespace
+}  // namespace dock6d::world::sim
