@@ -29,6 +29,11 @@ foreach(src IN LISTS bench_srcs)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE dock6d_tools_lib benchmark::benchmark_main)
 endforeach()
+# The vision benchmark's peer detector, OpenCV contrib's cv::aruco, when installed.
+if(TARGET vision_bench AND TARGET opencv_aruco)
+  target_link_libraries(vision_bench PRIVATE opencv_aruco)
+  target_compile_definitions(vision_bench PRIVATE DOCK6D_HAVE_ARUCO=1)
+endif()
 
 # libFuzzer targets: every **/NAME_fuzz.cpp, built with clang in a
 # sub-build (the main build may use g++) and run for a bounded time.

@@ -101,9 +101,9 @@ TagDetector::TagDetector(TagDetectorOptions options, world::CameraIntrinsics int
   family_.reset(tag36h11_create());
   detector_.reset(apriltag_detector_create());
   if (!family_ || !detector_) throw std::runtime_error("TagDetector: apriltag allocation failed");
-  // Registering bits_corrected = 2 is the library's advice; our own
-  // max_hamming gate is applied on top.
-  apriltag_detector_add_family_bits(detector_.get(), family_.get(), 2);
+  // The family's quick-decode table holds every code within max_hamming
+  // bits: ~390 000 entries (a few hundred ms to build) for 2, ~22 000 for 1.
+  apriltag_detector_add_family_bits(detector_.get(), family_.get(), options_.max_hamming);
   detector_->quad_decimate = options_.quad_decimate;
   detector_->quad_sigma = options_.quad_sigma;
   detector_->refine_edges = options_.refine_edges;
@@ -125,7 +125,9 @@ std::vector<TagDetector::Raw> TagDetector::run(const cv::Mat& image) {
   if (image.type() == CV_8UC3) {
     cv::cvtColor(image, grey_, cv::COLOR_BGR2GRAY);
   } else if (image.type() == CV_8UC1) {
-    grey_ = image.isContinuous() ? image : image.clone();
+    // Always our own copy: with quad_decimate 1 and quad_sigma != 0 the
+    // library blurs the image it is given in place.
+    image.copyTo(grey_);
   } else {
     throw std::invalid_argument("TagDetector: expected a CV_8UC1 or CV_8UC3 image");
   }

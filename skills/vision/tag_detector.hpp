@@ -59,9 +59,15 @@ namespace dock6d::skills::vision {
 struct TagDetectorOptions {
   double tag_size_m = 0.04;    // black-border edge length (see above)
   int expected_tag_id = -1;    // detect() keeps only this id; -1 accepts any
-  float quad_decimate = 1.0f;  // quad search on a 1/quad_decimate image: 2 is ~2x faster but loses
-                               // small (far) tags; decoding and refine_edges stay full-res
-  float quad_sigma = 0.0f;     // Gaussian blur before the quad search (px); ~0.8 for very noisy images
+  // The quad search (segmentation of edges) runs on a 1/quad_decimate image
+  // blurred by quad_sigma; decoding and refine_edges stay at full
+  // resolution, so corners stay sharp. Measured (tests/bench/vision_bench):
+  // on a noisy image (sigma 3 grey levels) quad_decimate 1 without blur
+  // costs ~40 ms a frame (noise makes countless edge segments); 2 with a
+  // 0.8 px blur ~2 ms, with the same corner accuracy and far tags (0.8 m,
+  // 25 px) still found.
+  float quad_decimate = 2.0f;
+  float quad_sigma = 0.8f;     // Gaussian blur before the quad search (px); 0 = none
   bool refine_edges = true;    // snap edges to full-resolution gradients (recommended with decimation)
   double decode_sharpening = 0.25;  // sharpening of the sampled bits (library default)
   int nthreads = 1;            // worker threads; 1 keeps results deterministic

@@ -118,12 +118,14 @@ TEST_F(TagDetectorTest, PoseAccuracyOverWorkingRange) {
   // ambiguous (the two planar solutions swap): there, a flipped pose must
   // have the truth as its alternative; facing the camera, rotation is weakly
   // observable (frontal bound).
-  // Measured (default options, noise-free): worst cases rounded up. At
-  // 0.8 m one pose of 24 (tilt 20 deg about a diagonal) has corners too poor
-  // for either solution (off by 25 and 39 deg): the 30 deg bound there.
-  const Band bands[] = {{0.15, 1.0, 1.0, 1.0, 24},   {0.25, 1.0, 1.0, 3.0, 24},
-                        {0.40, 2.0, 2.0, 3.0, 24},   {0.60, 6.0, 3.0, 8.0, 24},
-                        {0.80, 25.0, 30, 15.0, 24}, {1.00, 20.0, 4.0, 15.0, 24}};
+  // Measured with the default options (quad_decimate 2, quad_sigma 0.8),
+  // noise-free: worst cases rounded up. Beyond 0.6 m the tag is under 35 px
+  // and the decimated quad search misses some (15/24 found at 0.8 m, 10/24
+  // at 1.0 m; quad_decimate 1 finds them all at ~2x the cost, see
+  // docs/performance.md), and the corners of those found are poorer.
+  const Band bands[] = {{0.15, 1.0, 1.0, 1.0, 24},  {0.25, 1.0, 1.0, 3.0, 24},
+                        {0.40, 2.0, 1.5, 3.0, 24},  {0.60, 6.0, 3.0, 8.0, 24},
+                        {0.80, 35.0, 15, 15.0, 12}, {1.00, 40.0, 10.0, 15.0, 8}};
   std::printf("distance  detected  trans max/mean (mm)  rot tilted max  rot frontal max (deg)\n");
   for (const Band& b : bands) {
     int detected = 0, flips = 0;
@@ -152,7 +154,7 @@ TEST_F(TagDetectorTest, PoseAccuracyOverWorkingRange) {
           t_sum += te;
           double& r_worst = tilt == 0 ? r_frontal : r_tilted;
           r_worst = std::max(r_worst, re);
-          EXPECT_LT(tag->reprojection_error_px, 0.6);
+          EXPECT_LT(tag->reprojection_error_px, 1.0);
         }
     std::printf("%5.2f m   %2d/24     %6.2f / %5.2f        %6.2f          %6.2f    (%d flipped)\n", b.d,
                 detected, t_max, t_sum / std::max(detected, 1), r_tilted, r_frontal, flips);
@@ -260,6 +262,24 @@ TEST_F(TagDetectorTest, DeterministicAndAcceptsGrey) {
   EXPECT_TRUE(a->tag_in_camera.isApprox(b->tag_in_camera, 0));
   EXPECT_TRUE(a->tag_in_camera.isApprox(c->tag_in_camera, 0));
   EXPECT_EQ(a->corners_px, c->corners_px);
+}
+
+// Regression: with quad_decimate 1 and quad_sigma > 0 the library blurs the
+// image it is handed in place; a grey input must come back untouched and
+// repeated detections must agree.
+TEST_F(TagDetectorTest, InputImageIsNotModified) {
+  TagDetectorOptions o = options();
+  o.quad_sigma = 0.8f;
+  TagDetector det(o, k_);
+  cv::Mat grey;
+  cv::cvtColor(renderer_.render(k_, {{3, kTag, tag_pose(0.3, 0.4, 0.1)}}, {}), grey, cv::COLOR_BGR2GRAY);
+  const cv::Mat before = grey.clone();
+  const auto a = det.detect(grey);
+  const auto b = det.detect(grey);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(cv::norm(grey, before, cv::NORM_INF), 0);
+  EXPECT_EQ(a->decision_margin, b->decision_margin);
+  EXPECT_EQ(a->corners_px, b->corners_px);
 }
 
 TEST_F(TagDetectorTest, BadOptionsAndIntrinsicsAreRejected) {
