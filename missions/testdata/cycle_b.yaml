@@ -1,0 +1,2 @@
+mission: cycle-b
+tree: {subtree: {file: cycle_a.yaml}}

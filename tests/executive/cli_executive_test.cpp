@@ -1,0 +1,143 @@
+// The dock6d sub-commands of the executive: validate, tree, nodes, run —
+// their output and exit codes (0 success, 1 mission failed, 2 bad input).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Ran {
+  int code;
+  std::string out;  // stdout and stderr
+};
+
+Ran dock6d(const std::string& args) {
+  const std::string cmd = std::string(DOCK6D_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+const std::string kSrc = DOCK6D_SOURCE_DIR;
+const std::string kDemo = kSrc + "/missions/demo_executive.yaml";
+const std::string kData = kSrc + "/missions/testdata/";
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("dock6d_cli_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+TEST(ValidateCommand, AcceptsTheDemoAndRejectsBrokenFilesWithEveryProblem) {
+  const Ran ok = dock6d("validate " + kDemo);
+  EXPECT_EQ(ok.code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("ok (mission 'demo-executive'"), std::string::npos) << ok.out;
+  const Ran bad = dock6d("validate " + kDemo + " " + kData + "broken.yaml");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find(kData + "broken.yaml:5:25: parameter 'duration_s' of 'wait' has the wrong "
+                                 "type, got 'soon' (expected double)"),
+            std::string::npos)
+      << bad.out;
+  EXPECT_NE(bad.out.find(kData + "broken.yaml:6:7: unknown node type 'serch' (expected a registered "
+                                 "node type; did you mean 'search'?)"),
+            std::string::npos)
+      << bad.out;
+}
+
+TEST(ValidateCommand, ReportsIncludeCycles) {
+  const Ran r = dock6d("validate " + kData + "cycle_a.yaml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("subtree include cycle"), std::string::npos) << r.out;
+}
+
+TEST(TreeCommand, PrintsAsciiAndDot) {
+  const Ran ascii = dock6d("tree " + kDemo);
+  EXPECT_EQ(ascii.code, 0);
+  EXPECT_EQ(ascii.out.rfind("sequence ", 0), 0u) << ascii.out;
+  EXPECT_NE(ascii.out.find("|-- state_machine[1] initial=search"), std::string::npos) << ascii.out;
+  const Ran dot = dock6d("tree " + kDemo + " --format dot");
+  EXPECT_EQ(dot.code, 0);
+  EXPECT_EQ(dot.out.rfind("digraph \"demo-executive\" {", 0), 0u) << dot.out;
+  EXPECT_EQ(dock6d("tree " + kDemo + " --format svg").code, 2);
+  EXPECT_EQ(dock6d("tree " + kData + "broken.yaml").code, 2);
+}
+
+TEST(NodesCommand, ListsTypesWithTheirDeclaredParameters) {
+  const Ran r = dock6d("nodes");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("wait (action): RUNNING until duration_s of mission time has passed\n"
+                       "    duration_s  double, required, >= 0: seconds of the tree's clock\n"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("    attempts  int, default 3, >= 1: runs in all before failing"), std::string::npos);
+  for (const char* t : {"sequence", "reactive_sequence", "fallback", "reactive_fallback", "parallel",
+                        "state_machine", "retry", "repeat", "timeout", "inverter", "force_success",
+                        "force_failure", "recover", "subtree", "set", "check", "log", "fail"})
+    EXPECT_NE(r.out.find(std::string("\n") + t + " ("), std::string::npos) << t;
+}
+
+TEST(RunCommand, RunsTheDemoAndWritesItsResults) {
+  const fs::path out = temp_dir("demo");
+  const Ran r = dock6d("run " + kDemo + " --out " + out.string() + " --seed 7");
+  EXPECT_EQ(r.code, 0) << r.out;
+  const auto summary = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_EQ(summary["mission"], "demo-executive");
+  EXPECT_EQ(summary["status"], "success");
+  EXPECT_EQ(summary["failure_reason"], "");
+  EXPECT_EQ(summary["seed"], 7);
+  EXPECT_DOUBLE_EQ(summary["sim_time_s"].get<double>(), 3.3);
+  EXPECT_TRUE(summary["wall_time_s"].is_number());
+  const std::string trace = read(out / "trace.jsonl");
+  EXPECT_EQ(trace.rfind(R"({"t":0,"node":"/sequence/log[0]","status":"SUCCESS"})", 0), 0u) << trace;
+  EXPECT_NE(read(out / "tree.txt").find("SUCCESS"), std::string::npos);
+  // Deterministic: a second run writes the same trace, byte for byte.
+  const fs::path again = temp_dir("again");
+  EXPECT_EQ(dock6d("run " + kDemo + " --out " + again.string()).code, 0);
+  EXPECT_EQ(read(again / "trace.jsonl"), trace);
+  fs::remove_all(out);
+  fs::remove_all(again);
+}
+
+TEST(RunCommand, AFailedMissionExitsOneWithItsReason) {
+  const fs::path out = temp_dir("failing");
+  const Ran r = dock6d("run " + kData + "failing.yaml --out " + out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("mission 'failing' failed: target_lost: tag 3 left the view"), std::string::npos)
+      << r.out;
+  const auto summary = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_EQ(summary["status"], "failure");
+  EXPECT_EQ(summary["failure_reason"], "target_lost");
+  EXPECT_DOUBLE_EQ(summary["sim_time_s"].get<double>(), 0.2);
+  fs::remove_all(out);
+}
+
+TEST(RunCommand, BadInputExitsTwo) {
+  const fs::path out = temp_dir("broken");
+  const Ran r = dock6d("run " + kData + "broken.yaml --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("unknown node type 'serch'"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(read(out / "summary.json"))["status"], "error");
+  EXPECT_EQ(dock6d("run /nonexistent.yaml").code, 2);
+  EXPECT_EQ(dock6d("run").code, 2);
+  fs::remove_all(out);
+}
+
+}  // namespace

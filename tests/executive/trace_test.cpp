@@ -1,0 +1,83 @@
+// Traces: the JSON line format, determinism (two runs, same bytes), the
+// ASCII and DOT views.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "executive/loader.hpp"
+#include "executive/trace.hpp"
+#include "tests/executive/exec_test_nodes.hpp"
+
+namespace dock6d::exec::test {
+namespace {
+
+const std::string kDemo = std::string(DOCK6D_SOURCE_DIR) + "/missions/demo_executive.yaml";
+
+std::string run_to_jsonl(const std::string& path) {
+  Registry r;
+  register_builtin_nodes(r);
+  LoadResult loaded = load_mission_file(path, r);
+  EXPECT_TRUE(loaded.ok()) << loaded.report();
+  std::ostringstream out;
+  JsonlTraceWriter writer(out);
+  loaded.tree->context().add_sink(&writer);
+  loaded.tree->context().set_log([](std::string_view, const Node&, std::string_view) {});
+  run_simulated(*loaded.tree);
+  return out.str();
+}
+
+TEST(Trace, TwoRunsOfTheDemoWriteTheSameBytes) {
+  const std::string a = run_to_jsonl(kDemo);
+  const std::string b = run_to_jsonl(kDemo);
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_EQ(a, b);
+}
+
+TEST(Trace, JsonLinesCarryTimeNodeStatusAndReason) {
+  Registry r;
+  register_builtin_nodes(r);
+  LoadResult loaded = load_mission_text(R"(mission: t
+tick_period_s: 0.25
+tree:
+  parallel:
+    - wait: {duration_s: 10}
+    - sequence:
+        - wait: {duration_s: 0.25}
+        - fail: {code: target_lost, message: "tag \"3\" gone"}
+)",
+                                        "t.yaml", r);
+  ASSERT_TRUE(loaded.ok()) << loaded.report();
+  std::ostringstream out;
+  JsonlTraceWriter writer(out);
+  loaded.tree->context().add_sink(&writer);
+  run_simulated(*loaded.tree);
+  EXPECT_EQ(out.str(),
+            R"({"t":0,"node":"/parallel/wait[0]","status":"RUNNING"}
+{"t":0,"node":"/parallel/sequence[1]/wait[0]","status":"RUNNING"}
+{"t":0,"node":"/parallel/sequence[1]","status":"RUNNING"}
+{"t":0,"node":"/parallel","status":"RUNNING"}
+{"t":0.25,"node":"/parallel/sequence[1]/wait[0]","status":"SUCCESS"}
+{"t":0.25,"node":"/parallel/sequence[1]/fail[1]","status":"FAILURE","reason":{"code":"target_lost","message":"tag \"3\" gone","node":"/parallel/sequence[1]/fail[1]"}}
+{"t":0.25,"node":"/parallel/sequence[1]","status":"FAILURE","reason":{"code":"target_lost","message":"tag \"3\" gone","node":"/parallel/sequence[1]/fail[1]"}}
+{"t":0.25,"node":"/parallel/wait[0]","status":"IDLE","halted":true}
+{"t":0.25,"node":"/parallel","status":"FAILURE","reason":{"code":"target_lost","message":"tag \"3\" gone","node":"/parallel/sequence[1]/fail[1]"}}
+)");
+  EXPECT_EQ(render_ascii(loaded.tree->root()),
+            R"(parallel                                                 FAILURE target_lost
+|-- wait[0] duration_s=10                                HALTED
+`-- sequence[1]                                          FAILURE target_lost
+    |-- wait[0] duration_s=0.25                          SUCCESS
+    `-- fail[1] code=target_lost message="tag "3" gone"  FAILURE target_lost: tag "3" gone
+)");
+  const std::string dot = render_dot(loaded.tree->root(), "t");
+  EXPECT_EQ(dot.rfind("digraph \"t\" {\n", 0), 0u);
+  EXPECT_NE(dot.find("n0 -> n1;"), std::string::npos);
+  EXPECT_NE(dot.find("n2 -> n4;"), std::string::npos);
+  EXPECT_NE(dot.find(R"(n4 [label="fail[1]\ncode=target_lost message=\"tag \"3\" gone\"\nFAILURE)"),
+            std::string::npos)
+      << dot;
+  EXPECT_NE(dot.find("fillcolor=lightgrey"), std::string::npos);  // the halted wait
+}
+
+}  // namespace
+}  // namespace dock6d::exec::test
