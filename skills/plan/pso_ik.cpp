@@ -81,7 +81,7 @@ double PsoIk::run(const Pose& target, const Eigen::VectorXd* seed, Eigen::Vector
   }
   double best_fitness = pf_[best_i];
   for (int j = 0; j < n_; ++j) g_[j] = x_[static_cast<std::size_t>(j) * stride_ + best_i];
-  bool quality_met = best_fitness < options_.quality;
+  bool quality_met = false;  // as in Algorithm 2: tested only inside the loop
 
   // Lines 11-27.
   int its = 0;
