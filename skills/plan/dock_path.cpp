@@ -41,6 +41,7 @@ const char* to_string(DockPathStatus s) {
     case DockPathStatus::kApproximate: return "approximate";
     case DockPathStatus::kUnreachable: return "unreachable";
     case DockPathStatus::kDiscontinuous: return "discontinuous";
+    case DockPathStatus::kBlocked: return "blocked";
     case DockPathStatus::kInvalidInput: return "invalid_input";
   }
   return "?";
@@ -106,14 +107,46 @@ DockPath plan_dock_path(const world::kinematics::ChainKinematics& kin, IkSolver&
   path.goal = target_dock * world::model::mated_connection(best.turn);
   path.pre_dock = along_axis(path.goal, normal, o.standoff_m);
 
-  // Transfer: joint-space line from now to the pre-dock joints.
+  // Transfer: joint-space line(s) from now to the pre-dock joints.
   const Eigen::VectorXd& q_pre = best.pre.q;
-  const int transfer_steps = std::max(
-      1, static_cast<int>(std::ceil((q_pre - start).cwiseAbs().maxCoeff() / o.max_transfer_step_rad)));
+  auto intrudes = [&](const Eigen::VectorXd& q) {
+    const Eigen::Vector3d d = kin.end_dock(q).translation() - target_dock.translation();
+    const double h = d.dot(normal);
+    return h < o.clearance_m && (d - h * normal).norm() < o.keep_out_radius_m;
+  };
+  // Waypoints after `from` up to `to`; false if one enters the keep-out zone.
+  auto line = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to,
+                  std::vector<Eigen::VectorXd>& out) {
+    const int n = std::max(
+        1, static_cast<int>(std::ceil((to - from).cwiseAbs().maxCoeff() / o.max_transfer_step_rad)));
+    bool clear = true;
+    for (int s = 1; s <= n; ++s) {
+      out.push_back(from + (to - from) * (double(s) / n));
+      // The last transfer waypoint is the pre-dock pose, above the face.
+      clear = clear && !intrudes(out.back());
+    }
+    return clear;
+  };
+  std::vector<Eigen::VectorXd> transfer;
+  if (!line(start, q_pre, transfer)) {
+    transfer.clear();
+    const IkResult high =
+        solver.solve(along_axis(path.goal, normal, o.standoff_m + o.detour_height_m), start);
+    const bool clear = within(high, o) && line(start, high.q, transfer) && line(high.q, q_pre, transfer);
+    if (!clear) {
+      path.status = DockPathStatus::kBlocked;
+      path.message = fmt::format(
+          "the transfer to the pre-dock pose enters the keep-out zone about the target ({:.0f} mm "
+          "radius, {:.0f} mm above the face), directly and via the detour point",
+          o.keep_out_radius_m * 1e3, o.clearance_m * 1e3);
+      return path;
+    }
+    path.detour = true;
+  }
+  const int transfer_steps = static_cast<int>(transfer.size());
   path.q.push_back(start);
   path.t_s.push_back(0.0);
-  for (int s = 1; s <= transfer_steps; ++s) {
-    const Eigen::VectorXd q = start + (q_pre - start) * (double(s) / transfer_steps);
+  for (const Eigen::VectorXd& q : transfer) {
     path.t_s.push_back(path.t_s.back() + segment_time(kin, path.q.back(), q, o.speed_fraction));
     path.q.push_back(q);
   }
@@ -165,8 +198,8 @@ DockPath plan_dock_path(const world::kinematics::ChainKinematics& kin, IkSolver&
   }
   path.status = exact ? DockPathStatus::kOk : DockPathStatus::kApproximate;
   path.message = fmt::format(
-      "{}: {} transfer + {} approach waypoints, {:.2f} s, turn {:.0f} deg, worst {:.3f} mm / {:.3f} deg",
-      to_string(path.status), transfer_steps, steps, path.duration_s(), best.turn * 180 / M_PI,
+      "{}: {} transfer{} + {} approach waypoints, {:.2f} s, turn {:.0f} deg, worst {:.3f} mm / {:.3f} deg",
+      to_string(path.status), transfer_steps, path.detour ? " (via the detour point)" : "", steps, path.duration_s(), best.turn * 180 / M_PI,
       path.worst_position_error_m * 1e3, path.worst_rotation_error_rad * 180 / M_PI);
   return path;
 }

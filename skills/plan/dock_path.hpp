@@ -15,8 +15,9 @@
 // current joints.
 //
 // Path: q[0] = current joints; the transfer to the pre-dock pose is a
-// straight line in joint space cut into steps of at most
-// max_transfer_step_rad; from index approach_begin on, every waypoint is an
+// straight line in joint space (or two, via a detour point high on the
+// axis, when the direct one would enter the keep-out zone about the target)
+// cut into steps of at most max_transfer_step_rad; from index approach_begin on, every waypoint is an
 // IK solution for a pose on the dock axis (standoff_m above the face down to
 // -press_m through it), each seeded from the one before and checked for
 // continuity (no joint moves more than max_approach_step_rad between
@@ -41,6 +42,14 @@ struct DockPathOptions {
   double speed_fraction = 0.5;           // joints move at most this fraction of their limit
   double max_transfer_step_rad = 0.05;   // joint-space spacing of the transfer waypoints
   double max_approach_step_rad = 0.1;    // continuity: largest joint change between approach waypoints
+  // Keep-out zone of the transfer (the paper's failures bumped the target):
+  // a cylinder of keep_out_radius_m about the target's axis, up to
+  // clearance_m above its face, which no transfer waypoint after the start
+  // may enter. When the direct transfer would, it goes through a point
+  // detour_height_m above the pre-dock pose on the axis instead.
+  double keep_out_radius_m = 0.07;
+  double clearance_m = 0.01;
+  double detour_height_m = 0.06;
   // A goal the solver cannot meet exactly is still used when it is within
   // the dock's capture envelope (the teeth forgive a few mm and degrees).
   double accept_position_m = 0.002;
@@ -53,6 +62,7 @@ enum class DockPathStatus {
   kApproximate,     // some waypoint only within the accept_* envelope (path usable)
   kUnreachable,     // no turn gives a pre-dock and goal pose within the envelope
   kDiscontinuous,   // the approach would need a joint flip
+  kBlocked,         // every transfer tried enters the keep-out zone about the target
   kInvalidInput,
 };
 const char* to_string(DockPathStatus s);
@@ -66,6 +76,7 @@ struct DockPath {
   double turn_rad = 0;              // mating turn chosen
   double worst_position_error_m = 0;   // over the approach waypoints
   double worst_rotation_error_rad = 0;
+  bool detour = false;              // the transfer goes via the detour point
   DockPathStatus status = DockPathStatus::kInvalidInput;
   std::string message;
   bool ok() const { return status == DockPathStatus::kOk || status == DockPathStatus::kApproximate; }

@@ -2,6 +2,8 @@
 // the joint speed limits, and clear statuses for targets it cannot dock.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "skills/plan/dock_path.hpp"
 #include "world/kinematics/pose_error.hpp"
 #include "world/model/chain_io.hpp"
@@ -96,6 +98,46 @@ TEST(DockPath, UnreachableTargetIsAClearStatus) {
   EXPECT_NE(path.message.find("no mating turn"), std::string::npos) << path.message;
   const plan::DockPath bad = plan::plan_dock_path(kin, *ik, Eigen::VectorXd::Zero(2), target);
   EXPECT_EQ(bad.status, plan::DockPathStatus::kInvalidInput);
+}
+
+}  // namespace
+
+namespace {
+
+// From many starts, a usable path never brings the end dock into the
+// keep-out cylinder about the target during the transfer; some of those
+// starts need the detour.
+TEST(DockPath, TransferKeepsOutOfTheTargetZone) {
+  const k::ChainKinematics kin(m::load_default_arm(2));
+  auto ik = plan::make_ik_solver("fast", kin);
+  Eigen::VectorXd q_goal(6);
+  q_goal << 0.5, 0.2, 0.7, 0.6, -0.3, 0.5;
+  const k::Pose target = target_for(kin, q_goal, 0.0);
+  const Eigen::Vector3d n = target.linear().col(2);
+  plan::DockPathOptions o;
+  std::mt19937_64 rng(17);
+  int usable = 0, detours = 0;
+  for (int t = 0; t < 40; ++t) {
+    Eigen::VectorXd q(6);
+    for (int j = 0; j < 6; ++j) {
+      q[j] = std::uniform_real_distribution<double>(kin.lower()[j], kin.upper()[j])(rng);
+    }
+    const plan::DockPath path = plan::plan_dock_path(kin, *ik, q, target, o);
+    if (!path.ok()) {
+      EXPECT_FALSE(path.message.empty());
+      continue;
+    }
+    ++usable;
+    detours += path.detour;
+    for (std::size_t i = 1; i <= path.approach_begin; ++i) {
+      const Eigen::Vector3d d = kin.end_dock(path.q[i]).translation() - target.translation();
+      const double h = d.dot(n);
+      EXPECT_FALSE(h < o.clearance_m && (d - h * n).norm() < o.keep_out_radius_m)
+          << "start " << t << " waypoint " << i;
+    }
+  }
+  EXPECT_GE(usable, 20);
+  EXPECT_GE(detours, 1);
 }
 
 }  // namespace
