@@ -1,94 +1,105 @@
 # Table I of the paper (Section V): the nine test rows C-1..C-4.
 #
-# Geometry (missions/worlds/default.yaml and world/data/): the table frame has
-# z up and its origin under the pivot; rig angle 0 puts the arm base at
-# (R, 0, H) = (0.50, 0, 0.48). The target stands on its dock B with dock A
-# (the one to dock with) facing up, 0.168 m tall. The camera sits 60 mm
-# radially outside the end dock and 20 mm behind its face, its image x along
-# the orbit (tangential): the rig's turning centres the marker in image x;
-# what is radial (image y) and vertical is the arm's to reach.
+# Geometry (missions/worlds/default.yaml, world/data/): the table frame has z
+# up and its origin under the pivot; rig angle 0 puts the arm base at
+# (R, 0, H) = (0.50, 0, 0.48). The target stands on its dock B, dock A (the
+# one to dock with) facing up, 0.168 m tall (its top at z = 0.168 on the
+# table). The camera sits 60 mm beside the end dock (along the dock's x) and
+# 20 mm behind its face; its image x runs along the orbit, so turning the rig
+# centres the marker in image x (the paper's E).
 #
-# Search poses (arm_start_deg): the zig-zag q = [a, 0, -a, -a, 0, a] keeps the
-# end dock pointing straight down over (0.50, 0) at height 0.386 - 0.252 cos a.
-#   near: a = 63.36 deg -> end dock 0.273 m, camera 0.125 m over a flat target's top
-#   far:  a = 81.33 deg -> end dock 0.348 m, camera 0.200 m over it
-# Near and far (the paper's 25 mm and 100 mm between the docks): this camera
-# needs a standoff of about 100 mm to hold the marker and the whole tag in its
-# view (65 deg hfov, 60 mm beside the dock), so the start gap between the dock
-# faces is that standoff plus the paper's distance: 105 mm (near) and 180 mm
-# (far).
+# Where a dock can be approached: the 6-DOF SuperBot arm (pitch-roll-pitch x
+# 2) reaches a pointing-down end-dock pose on a straight vertical line only
+# in its pitch plane (radius 0.50 m, the dock's x along the radius); a dock
+# tilted 25 deg along the orbit is reachable there too, one tilted radially
+# only 60 mm inside (tilted outwards) or outside (tilted inwards) of it. The
+# rows put the targets there; the rig's search and centring bring them under
+# the arm along the orbit.
 #
-# Targets are turned 90 deg (yaw) so the marker and tag lie along the orbit
-# (image x) and the radial spread in image y stays +-20 mm.
-#   C-1: under the arm, between the end dock and the camera (r = 0.53 m).
-#   C-2: displaced half a module width (42 mm) radially inwards (left) or
-#        outwards (right); the rig cannot fix that, the arm has to reach.
-#   C-3: on a 25 deg wedge (falls off if pushed), its dock tilted 25 deg; the
-#        wedge is placed so the tilted dock's centre is at r = 0.53 m. The
-#        slope rises along the wedge's yaw, the dock tilts the other way:
-#        back = tilted towards the pivot, front = away from it, left/right =
-#        tilted along the orbit (+y / -y).
-#        Wedge centre = dock centre - 0.168 sin(25 deg) = 0.071 m along the tilt.
-#   C-4: a placement drawn per seed from the eight rows above, carried round
-#        the pivot 40..320 deg away from the rig's start: the complete circular
-#        search (the default direction) before the docking.
+# Search poses (arm_start_deg): q = [a, 0, -a, -a, 0, a] points the end dock
+# straight down over radius 0.50 m with the camera at radius 0.56 m and
+# height 0.406 - 0.252 cos a; q = [a, 0, -a, -a, 180, -a] the same with the
+# camera turned to the inside (radius 0.44 m).
+#   near: a = 76.7 deg: camera 0.180 m over a flat target's top, end dock 0.160 m
+#   far:  a = 89.3 deg: camera 0.235 m over it, end dock 0.215 m
+# Near and far: the paper's docks start 25 mm and 100 mm apart; this camera
+# (65 deg hfov, 60 mm beside the dock) needs about 0.135 m of standoff to
+# hold the marker and the whole tag in view with the target under the dock,
+# so the start gaps here are 0.160 m (near) and 0.215 m (far).
 #
-# `noise: ideal` is the paper's noise-free simulation; run the hardware-like
-# table with `dock6d batch ... --noise hardware_like`.
+#   C-1: under the arm, dock normal to the end dock; near and far starts.
+#   C-2: displaced half a module (84 mm) to the left or right of the end
+#        effector along the orbit (the rig starts 9.6 deg off either way): the
+#        rig has to turn both ways (wheel jumps up and down).
+#   C-3: on a 25 deg wedge (it falls off if pushed), its dock tilted 25 deg,
+#        on the reachable sphere: back = tilted towards the pivot (dock at
+#        radius 0.56), front = away from it (dock at 0.44, the camera looks
+#        from the inside), left/right = tilted along the orbit (radius 0.50).
+#        The target stands mid-slope, its dock 0.168 sin 25 = 0.071 m from the
+#        wedge centre along the tilt; the slope rises along the wedge's yaw.
+#   C-4: a placement drawn per seed from the eight rows, carried round the
+#        pivot 40..320 deg away from the rig: the complete circular search
+#        (default direction) before the docking.
+#
+# `noise: ideal` is the paper's noise-free simulation; the hardware-like table
+# is `dock6d batch ... --noise hardware_like`.
 defaults:
   noise: ideal
   runs: 10
   rig_start_deg: 3.0
   time_limit_s: 240
-  arm_start_deg: [81.33, 0, -81.33, -81.33, 0, 81.33]
+  arm_start_deg: [89.3, 0, -89.3, -89.3, 0, 89.3]
 
 scenarios:
   - name: C-1 near
     category: C-1
     setting: near
-    target: {position_m: [0.53, 0.0, 0.0], rpy_deg: [0, 0, 90]}
-    arm_start_deg: [63.36, 0, -63.36, -63.36, 0, 63.36]
+    target: {position_m: [0.50, 0.0, 0.0], rpy_deg: [0, 0, 90]}
+    arm_start_deg: [76.7, 0, -76.7, -76.7, 0, 76.7]
     seed: 1001
   - name: C-1 far
     category: C-1
     setting: far
-    target: {position_m: [0.53, 0.0, 0.0], rpy_deg: [0, 0, 90]}
+    target: {position_m: [0.50, 0.0, 0.0], rpy_deg: [0, 0, 90]}
     seed: 2001
   - name: C-2 left
     category: C-2
     setting: left
-    target: {position_m: [0.488, 0.0, 0.0], rpy_deg: [0, 0, 90]}
+    target: {position_m: [0.50, 0.0, 0.0], rpy_deg: [0, 0, 90]}
+    rig_start_deg: 9.6
     seed: 3001
   - name: C-2 right
     category: C-2
     setting: right
-    target: {position_m: [0.572, 0.0, 0.0], rpy_deg: [0, 0, 90]}
+    target: {position_m: [0.50, 0.0, 0.0], rpy_deg: [0, 0, 90]}
+    rig_start_deg: -9.6
     seed: 4001
   - name: C-3 back
     category: C-3
     setting: back
-    target: {position_m: [0.601, 0.0, 0.0], rpy_deg: [0, 0, 0]}
+    target: {position_m: [0.631, 0.0, 0.0], rpy_deg: [0, 0, 0]}
     on_wedge: true
     wedge_angle_deg: 25
     seed: 5001
   - name: C-3 front
     category: C-3
     setting: front
-    target: {position_m: [0.459, 0.0, 0.0], rpy_deg: [0, 0, 180]}
+    target: {position_m: [0.369, 0.0, 0.0], rpy_deg: [0, 0, 180]}
     on_wedge: true
     wedge_angle_deg: 25
+    arm_start_deg: [89.3, 0, -89.3, -89.3, 180, -89.3]
     seed: 6001
   - name: C-3 left
     category: C-3
     setting: left
-    target: {position_m: [0.53, -0.071, 0.0], rpy_deg: [0, 0, -90]}
+    target: {position_m: [0.50, -0.071, 0.0], rpy_deg: [0, 0, -90]}
     on_wedge: true
     wedge_angle_deg: 25
     seed: 7001
   - name: C-3 right
     category: C-3
     setting: right
-    target: {position_m: [0.53, 0.071, 0.0], rpy_deg: [0, 0, 90]}
+    target: {position_m: [0.50, 0.071, 0.0], rpy_deg: [0, 0, 90]}
     on_wedge: true
     wedge_angle_deg: 25
     seed: 8001

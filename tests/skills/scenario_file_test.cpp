@@ -185,9 +185,9 @@ TEST(Table1File, HasThePapersNineRows) {
     EXPECT_DOUBLE_EQ(f.scenarios[i].wedge_angle_deg, 25.0);
   }
   EXPECT_FALSE(f.scenarios[8].random_from.empty());
-  // C-4 draws differ per seed and the start pose is C-4's own (the far pose).
+  // A C-4 draw takes the search pose of the row it was drawn from.
   const ResolvedScenario a = resolve_scenario(f, f.scenarios[8], 9001);
-  EXPECT_EQ(a.arm_start_deg, f.scenarios[8].arm_start_deg);
+  EXPECT_EQ(a.arm_start_deg, f.find(a.drawn_from)->arm_start_deg);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "executive/builtin_nodes.hpp"
+#include "skills/skill_nodes.hpp"
 #include "tools/cli/command.hpp"
 #include "tools/cli/mission_registry.hpp"
 
@@ -13,6 +14,8 @@ namespace dock6d::cli {
 exec::Registry make_mission_registry() {
   exec::Registry registry;
   exec::register_builtin_nodes(registry);
+  // Declarations only: `dock6d run` binds the skills to a robot (tools/lib/mission_run.hpp).
+  skills::register_skill_nodes(registry, skills::unbound_skill_context());
   return registry;
 }
 

@@ -14,6 +14,7 @@
 #include "executive/trace.hpp"
 #include "tools/cli/command.hpp"
 #include "tools/cli/mission_registry.hpp"
+#include "tools/lib/mission_run.hpp"
 #include "tools/lib/results.hpp"
 
 namespace dock6d::cli {
@@ -23,10 +24,27 @@ struct RunArgs {
   std::string mission;
   std::string out;
   std::uint64_t seed = 0;
+  bool seed_given = false;
+  // Robot missions (tools/lib/mission_run.hpp):
+  std::string world, scenario, faults, noise;
+  bool video = false;
 };
 
 int run_mission(const RunArgs& a) {
   namespace fs = std::filesystem;
+  // A mission with skill nodes runs in the robot world.
+  if (tools::mission_uses_robot(a.mission) || !a.world.empty() || !a.scenario.empty()) {
+    tools::MissionRunOptions o;
+    o.mission = a.mission;
+    o.out = a.out;
+    o.world = a.world;
+    o.scenario = a.scenario;
+    o.faults = a.faults;
+    o.noise = a.noise;
+    o.video = a.video;
+    if (a.seed_given) o.seed = a.seed;
+    return tools::run_robot_mission(o);
+  }
   const auto wall_start = std::chrono::steady_clock::now();
   tools::RunSummary summary;
   summary.mission = a.mission;
@@ -106,8 +124,17 @@ const Command run_cmd{"run", "Run a mission (simulated clock) and write its resu
                         auto a = std::make_shared<RunArgs>();
                         sub.add_option("mission", a->mission, "mission file")->required();
                         sub.add_option("--out", a->out, "folder for trace.jsonl, tree.txt, summary.json");
-                        sub.add_option("--seed", a->seed, "random seed (recorded in summary.json)");
-                        return [a] { return run_mission(*a); };
+                        auto* seed = sub.add_option("--seed", a->seed, "random seed (overrides the scenario's)");
+                        sub.add_option("--world", a->world, "world file (default: <mission folder>/worlds/default.yaml)");
+                        sub.add_option("--scenario", a->scenario,
+                                       "S.yaml[#NAME] (default: <mission folder>/scenarios/table1.yaml#C-1 near)");
+                        sub.add_option("--faults", a->faults, "fault file (missions/faults/)");
+                        sub.add_option("--noise", a->noise, "noise profile overriding the scenario's (e.g. hardware_like)");
+                        sub.add_flag("--video", a->video, "write video.mp4 into --out");
+                        return [a, seed] {
+                          a->seed_given = seed->count() > 0;
+                          return run_mission(*a);
+                        };
                       }};
 
 }  // namespace

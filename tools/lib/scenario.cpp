@@ -394,7 +394,8 @@ ResolvedScenario resolve_scenario(const ScenarioFile& file, const Scenario& scen
                             unit_draw(rng) * (scenario.random_rig_offset_max_deg -
                                               scenario.random_rig_offset_min_deg);
   r.drawn_from = from;
-  if (r.arm_start_deg.empty()) r.arm_start_deg = src->arm_start_deg;
+  // The search pose goes with the placement (a row may need its own view).
+  if (!src->arm_start_deg.empty()) r.arm_start_deg = src->arm_start_deg;
   r.on_wedge = src->on_wedge;
   r.wedge_angle_deg = src->on_wedge ? src->wedge_angle_deg : 0.0;
   // The source row's placement is relative to the arm at the source row's

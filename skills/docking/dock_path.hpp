@@ -1,0 +1,76 @@
+// The docking path: from the arm's current joints to a pre-dock pose on the
+// target dock's axis, then straight in along that axis (the paper's
+// failures came from paths that bumped the target: the approach must come in
+// along the dock axis).
+//
+//   end dock mated with the target:  dock     = target * Rx(pi) * Rz(twist)
+//   pre-dock (standoff out along the target's normal n):  pre = dock + standoff n
+//   hover (higher up the same axis):                      hover = dock + hover n
+//
+// Transit: Cartesian interpolation (position linear, rotation slerp) from
+// the current end-dock pose to the hover pose, then down the axis to the
+// pre-dock pose; approach: the pre-dock pose to the dock pose (plus a little
+// overtravel so the faces press together) in approach_step_m steps. Every
+// waypoint is an IK solve seeded with the previous waypoint's joints, so the
+// path stays on one branch; a joint jump larger than max_joint_jump_rad
+// between waypoints is refused. The dock poses themselves are solved with
+// the named solver (the mission's choice: fast, pso, pso_paper) and
+// refined with the fast solver. The genderless SINGO dock mates at any of
+// `twists` turns about its axis: each is tried, the closest in joint space wins.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "skills/plan/ik_solver.hpp"
+#include "skills/skill_types.hpp"
+#include "world/kinematics/chain_kinematics.hpp"
+
+namespace dock6d::skills::docking {
+
+struct DockPathOptions {
+  double standoff_m = 0.03;          // pre-dock distance out along the target's normal
+  double hover_m = 0.07;             // the transit ends this far out, then comes down the axis
+  double approach_step_m = 0.004;    // waypoint spacing along the axis
+  double transit_step_m = 0.015;     // waypoint spacing of the transit
+  double overtravel_m = 0.0015;      // the approach ends this far past the mating pose
+  double max_position_error_m = 0.0015;  // dock / pre-dock IK residual accepted
+  double max_angle_error_rad = 1.5 * M_PI / 180;
+  double max_transit_error_m = 0.01;     // intermediate transit waypoints may be rougher
+  double max_joint_jump_rad = 0.5;   // continuity between consecutive waypoints
+  // The arm cannot follow every straight line exactly (a SuperBot chain
+  // reaches a pointing-down pose only on some lines): the approach waypoints
+  // may be off the axis by this fraction of their distance from the dock
+  // (plus max_position_error_m), a narrow cone that closes on the dock.
+  double approach_cone = 0.25;
+  int twists = 4;                    // dock symmetry (SINGO: four-fold)
+};
+
+// A local IK solver for following a path: Levenberg-Marquardt from the
+// previous waypoint only (no global restarts, which could jump branches).
+std::unique_ptr<plan::IkSolver> make_tracking_solver(const world::kinematics::ChainKinematics& kin);
+
+// The end-dock pose mated with `target` at twist k of `twists`.
+Pose mated_pose(const Pose& target, int k, int twists);
+
+// Plans the path. `solver` solves the dock poses; `tracker` (a fast local
+// solver) the waypoints. Returns nullopt with *why_not on failure (the
+// target is out of reach, or no continuous path).
+std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics& kin,
+                                       plan::IkSolver& solver, plan::IkSolver& tracker,
+                                       const Pose& target_dock, const Eigen::VectorXd& q_now,
+                                       const DockPathOptions& options, std::string* why_not);
+
+// Waypoints (IK seeded one from the other) along a Cartesian segment from
+// pose a to pose b, `steps` of them after a (b included). Returns false with
+// *why_not if a waypoint is off by more than max_error_m or jumps.
+// The allowed error of waypoint i may grow along the segment: max_error_m
+// + error_slope * (distance of the waypoint from pose a).
+bool cartesian_segment(plan::IkSolver& tracker,
+                       const Pose& a, const Pose& b, int steps, Eigen::VectorXd& q,
+                       std::vector<Eigen::VectorXd>& out, double max_error_m,
+                       double max_angle_error_rad, double max_joint_jump_rad, std::string* why_not,
+                       double error_slope = 0.0);
+
+}  // namespace dock6d::skills::docking

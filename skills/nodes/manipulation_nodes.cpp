@@ -1,0 +1,562 @@
+// locate, plan_dock, execute, dock, lift, aggregate, stow: the manipulation
+// half of the mission (Algorithm 2 and what follows it), over the Robot
+// interface only: encoders, joint commands, camera, dock latch and status.
+#include <fmt/format.h>
+
+#include <sstream>
+
+#include "executive/registry.hpp"
+#include "skills/docking/dock_path.hpp"
+#include "skills/locate/locate.hpp"
+#include "skills/nodes/node_support.hpp"
+#include "skills/plan/ik_solver.hpp"
+#include "skills/skill_types.hpp"
+#include "world/kinematics/chain_kinematics.hpp"
+
+namespace dock6d::skills::nodes {
+namespace {
+
+using exec::Status;
+using world::kinematics::ChainKinematics;
+
+// "particles=200, iterations=100" -> {particles: 200, iterations: 100}.
+plan::IkParams parse_solver_params(const std::string& text) {
+  plan::IkParams params;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) {
+      if (item.find_first_not_of(" \t") == std::string::npos) continue;
+      throw exec::BuildError("solver_params entry '" + item + "' has no '=' (expected name=value, ...)");
+    }
+    auto trim = [](std::string s) {
+      s.erase(0, s.find_first_not_of(" \t"));
+      s.erase(s.find_last_not_of(" \t") + 1);
+      return s;
+    };
+    const std::string key = trim(item.substr(0, eq));
+    try {
+      params[key] = std::stod(trim(item.substr(eq + 1)));
+    } catch (const std::exception&) {
+      throw exec::BuildError("solver_params value of '" + key + "' is not a number (expected name=value, ...)");
+    }
+  }
+  return params;
+}
+
+// A ChainKinematics of the robot's current chain (rebuilt when it grows).
+class KinematicsCache {
+ public:
+  const ChainKinematics& get(const world::model::Chain& chain) {
+    if (!kin_ || kin_->dof() != chain.dof()) kin_ = std::make_unique<ChainKinematics>(chain);
+    return *kin_;
+  }
+
+ private:
+  std::unique_ptr<ChainKinematics> kin_;
+};
+
+void hold_here(world::Robot& robot) { robot.command_joints(robot.joint_positions(), 0.5); }
+
+// --- locate -----------------------------------------------------------------
+
+class Locate final : public RobotAction {
+ public:
+  Locate(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx), out_(a.output<Pose>("out")) {
+    samples_ = a.literal<int>("samples");
+    timeout_s_ = a.literal<double>("timeout_s");
+    settle_s_ = a.literal<double>("settle_s");
+  }
+
+ private:
+  Status on_start() override {
+    reset_tick();
+    begin_tick();
+    poses_.clear();
+    hold_here(ctx_.robot());
+    last_sequence_ = ctx_.perception().frame_sequence();
+    return Status::kRunning;
+  }
+  Status on_running() override {
+    begin_tick();
+    Perception& p = ctx_.perception();
+    if (elapsed() > timeout_s_) {
+      return fail(codes::kTargetLost, fmt::format("{} of {} tag sightings in {} s (last: {})", poses_.size(),
+                                                  samples_, timeout_s_, p.tag_why_not()));
+    }
+    if (p.frame_sequence() == last_sequence_ || elapsed() < settle_s_) return Status::kRunning;
+    last_sequence_ = p.frame_sequence();
+    const auto& tag = p.tag();
+    if (!tag) return Status::kRunning;
+    world::Robot& robot = ctx_.robot();
+    const ChainKinematics& kin = kin_.get(robot.chain());
+    poses_.push_back(locate::target_dock_in_base(kin, robot.joint_positions(), robot.chain().camera_in_end_dock,
+                                                 tag->tag_in_camera, ctx_.target().dock_in_tag));
+    if (static_cast<int>(poses_.size()) < samples_) return Status::kRunning;
+    const locate::PoseAverage mean = locate::robust_mean(poses_);
+    if (!mean.ok) {
+      poses_.erase(poses_.begin());  // keep the newest; wait for a consensus
+      return Status::kRunning;
+    }
+    out_.set(mean.mean);
+    context().log("info", *this,
+                  fmt::format("target dock {} ({} of {} samples, rms {:.2f} mm)", format_pose(mean.mean),
+                              mean.inliers, mean.samples, mean.position_rms_m * 1000));
+    return Status::kSuccess;
+  }
+
+  exec::Output<Pose> out_;
+  int samples_ = 6;
+  double timeout_s_ = 8;
+  double settle_s_ = 0.3;
+  std::vector<Pose> poses_;
+  std::uint64_t last_sequence_ = 0;
+  KinematicsCache kin_;
+};
+
+// --- plan_dock --------------------------------------------------------------
+
+class PlanDock final : public exec::SyncActionNode {
+ public:
+  PlanDock(exec::NodeArgs& a, SkillContext& ctx)
+      : SyncActionNode(a), ctx_(ctx), target_(a.input<Pose>("target")), out_(a.output<DockPath>("out")) {
+    solver_ = a.literal<std::string>("solver");
+    params_ = parse_solver_params(a.literal<std::string>("solver_params"));
+    bool known = false;
+    for (const auto& n : plan::ik_solver_names()) known = known || n == solver_;
+    if (!known) {
+      std::string names;
+      for (const auto& n : plan::ik_solver_names()) names += (names.empty() ? "" : ", ") + n;
+      throw exec::BuildError("unknown IK solver '" + solver_ + "' (expected one of: " + names + ")");
+    }
+    options_.standoff_m = a.literal<double>("standoff_m");
+    options_.hover_m = a.literal<double>("hover_m");
+    options_.approach_step_m = a.literal<double>("approach_step_m");
+    options_.overtravel_m = a.literal<double>("overtravel_m");
+    options_.max_position_error_m = a.literal<double>("max_position_error_m");
+    options_.twists = a.literal<int>("twists");
+  }
+
+ private:
+  Status run() override {
+    world::Robot& robot = ctx_.robot();
+    const ChainKinematics& kin = kin_.get(robot.chain());
+    std::unique_ptr<plan::IkSolver> solver, tracker;
+    try {
+      solver = plan::make_ik_solver(solver_, kin, params_);
+      tracker = docking::make_tracking_solver(kin);
+    } catch (const std::invalid_argument& e) {
+      return fail(codes::kIkUnreachable, e.what());
+    }
+    std::string why;
+    auto path = docking::plan_dock_path(kin, *solver, *tracker, target_.get(), robot.joint_positions(), options_, &why);
+    if (!path) return fail(codes::kIkUnreachable, why);
+    context().log("info", *this,
+                  fmt::format("path: {} transit + {} approach waypoints ({}), dock residual {:.3f} mm",
+                              path->transit.size(), path->approach.size(), solver_,
+                              path->dock_position_error_m * 1000));
+    out_.set(std::move(*path));
+    return Status::kSuccess;
+  }
+
+  SkillContext& ctx_;
+  exec::Input<Pose> target_;
+  exec::Output<DockPath> out_;
+  std::string solver_;
+  plan::IkParams params_;
+  docking::DockPathOptions options_;
+  KinematicsCache kin_;
+};
+
+// --- execute ----------------------------------------------------------------
+
+class Execute final : public RobotAction {
+ public:
+  Execute(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx), path_(a.input<DockPath>("path")) {
+    speed_ = a.literal<double>("speed_rad_s");
+    stall_s_ = a.literal<double>("stall_s");
+    timeout_s_ = a.literal<double>("timeout_s");
+  }
+
+ private:
+  Status on_start() override {
+    reset_tick();
+    begin_tick();
+    const DockPath& p = path_.get();
+    if (p.dof != ctx_.robot().chain().dof())
+      return fail(codes::kIkUnreachable, fmt::format("the path is for {} joints, the arm has {}", p.dof,
+                                                     ctx_.robot().chain().dof()));
+    follower_.start(p.transit, speed_, 0.04, 0.008, stall_s_, ctx_.robot().now());
+    return on_running();
+  }
+  Status on_running() override {
+    begin_tick();
+    switch (follower_.step(ctx_.robot(), ctx_.robot().now())) {
+      case WaypointFollower::State::kArrived: return Status::kSuccess;
+      case WaypointFollower::State::kStalled:
+        return fail(codes::kArmStalled, fmt::format("no progress at waypoint {} of {} ({:.3f} rad off)",
+                                                    follower_.index() + 1, follower_.size(), follower_.error_rad()));
+      case WaypointFollower::State::kMoving: break;
+    }
+    if (elapsed() > timeout_s_) return fail(codes::kTimeout, "the transit took too long");
+    return Status::kRunning;
+  }
+  void on_halted() override { hold_here(ctx_.robot()); }
+
+  exec::Input<DockPath> path_;
+  double speed_ = 0.6, stall_s_ = 4, timeout_s_ = 60;
+  WaypointFollower follower_;
+};
+
+// --- dock -------------------------------------------------------------------
+
+class Dock final : public RobotAction {
+ public:
+  Dock(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx), path_(a.input<DockPath>("path")) {
+    speed_ = a.literal<double>("speed_rad_s");
+    latch_timeout_s_ = a.literal<double>("latch_timeout_s");
+    timeout_s_ = a.literal<double>("timeout_s");
+  }
+
+ private:
+  enum class Phase { kApproach, kLatch, kBackOff };
+  Status on_start() override {
+    reset_tick();
+    begin_tick();
+    const DockPath& p = path_.get();
+    if (p.dof != ctx_.robot().chain().dof() || p.approach.empty())
+      return fail(codes::kDockMiss, "the path does not fit the arm");
+    if (ctx_.robot().dock_status().latched) return Status::kSuccess;
+    follower_.start(p.approach, speed_, 0.02, 0.006, 2.0, ctx_.robot().now());
+    phase_ = Phase::kApproach;
+    return on_running();
+  }
+  Status on_running() override {
+    begin_tick();
+    world::Robot& robot = ctx_.robot();
+    const double now = robot.now();
+    if (elapsed() > timeout_s_) return fail(codes::kTimeout, "docking took too long");
+    switch (phase_) {
+      case Phase::kApproach: {
+        const auto s = follower_.step(robot, now);
+        // In contact near the end of the approach, or arrived, or blocked by
+        // the target (stalled in contact): try the latch.
+        const bool near_end = follower_.index() + 2 >= follower_.size();
+        if (s == WaypointFollower::State::kArrived || (s == WaypointFollower::State::kStalled && robot.dock_status().contact) ||
+            (near_end && robot.dock_status().contact)) {
+          robot.command_latch(true);
+          phase_ = Phase::kLatch;
+          latch_start_s_ = now;
+        } else if (s == WaypointFollower::State::kStalled) {
+          return miss("the approach stalled before contact");
+        }
+        break;
+      }
+      case Phase::kLatch: {
+        const world::DockStatus st = robot.dock_status();
+        if (st.latched) {
+          context().log("info", *this, "latched");
+          return Status::kSuccess;
+        }
+        if (now - latch_start_s_ > latch_timeout_s_)
+          return miss(st.message.empty() ? "the latch did not close" : st.message);
+        break;
+      }
+      case Phase::kBackOff:
+        break;
+    }
+    return Status::kRunning;
+  }
+  Status miss(const std::string& why) {
+    world::Robot& robot = ctx_.robot();
+    robot.command_latch(false);
+    // Back out to the pre-dock pose so a retry starts clear of the target.
+    robot.command_joints(path_.get().approach.front(), speed_);
+    return fail(codes::kDockMiss, why);
+  }
+  void on_halted() override { hold_here(ctx_.robot()); }
+
+  exec::Input<DockPath> path_;
+  double speed_ = 0.25, latch_timeout_s_ = 1.5, timeout_s_ = 40;
+  double latch_start_s_ = 0;
+  Phase phase_ = Phase::kApproach;
+  WaypointFollower follower_;
+};
+
+// --- lift -------------------------------------------------------------------
+
+class Lift final : public RobotAction {
+ public:
+  Lift(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx) {
+    height_m_ = a.literal<double>("height_m");
+    speed_ = a.literal<double>("speed_rad_s");
+    hold_s_ = a.literal<double>("hold_s");
+  }
+
+ private:
+  Status on_start() override {
+    reset_tick();
+    begin_tick();
+    world::Robot& robot = ctx_.robot();
+    if (!robot.dock_status().latched) return fail(codes::kLiftFailed, "nothing is latched to lift");
+    const ChainKinematics& kin = kin_.get(robot.chain());
+    const Eigen::VectorXd q = robot.joint_positions();
+    const Pose from = kin.end_dock(q);
+    Pose to = from;
+    to.translation().z() += height_m_;  // the arm-base z is up
+    auto tracker = docking::make_tracking_solver(kin);
+    std::vector<Eigen::VectorXd> waypoints;
+    Eigen::VectorXd qq = q;
+    std::string why;
+    const int steps = std::max(2, static_cast<int>(std::ceil(height_m_ / 0.005)));
+    if (!docking::cartesian_segment(*tracker, from, to, steps, qq, waypoints, 0.003, 2 * M_PI / 180, 0.5, &why))
+      return fail(codes::kLiftFailed, "cannot lift: " + why);
+    follower_.start(std::move(waypoints), speed_, 0.03, 0.01, 3.0, robot.now());
+    holding_ = false;
+    return on_running();
+  }
+  Status on_running() override {
+    begin_tick();
+    world::Robot& robot = ctx_.robot();
+    if (!robot.dock_status().latched) return fail(codes::kLiftFailed, "the target came off the dock");
+    if (!holding_) {
+      const auto s = follower_.step(robot, robot.now());
+      if (s == WaypointFollower::State::kStalled)
+        return fail(codes::kLiftFailed, fmt::format("the arm could not lift the target ({:.3f} rad off)",
+                                                    follower_.error_rad()));
+      if (s == WaypointFollower::State::kArrived) {
+        holding_ = true;
+        hold_start_s_ = robot.now();
+      }
+      return Status::kRunning;
+    }
+    if (robot.now() - hold_start_s_ >= hold_s_) return Status::kSuccess;
+    return Status::kRunning;
+  }
+
+  double height_m_ = 0.05, speed_ = 0.3, hold_s_ = 2;
+  bool holding_ = false;
+  double hold_start_s_ = 0;
+  WaypointFollower follower_;
+  KinematicsCache kin_;
+};
+
+// --- aggregate --------------------------------------------------------------
+
+class Aggregate final : public RobotAction {
+ public:
+  Aggregate(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx) {
+    const auto p = a.literal<std::vector<double>>("reach_position_m");
+    const auto r = a.literal<std::vector<double>>("reach_rpy_deg");
+    if (p.size() != 3 || r.size() != 3)
+      throw exec::BuildError("reach_position_m and reach_rpy_deg need 3 numbers each (expected [x, y, z])");
+    reach_ = Pose::Identity();
+    reach_.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+    const double k = M_PI / 180;
+    reach_.linear() = (Eigen::AngleAxisd(r[2] * k, Eigen::Vector3d::UnitZ()) *
+                       Eigen::AngleAxisd(r[1] * k, Eigen::Vector3d::UnitY()) *
+                       Eigen::AngleAxisd(r[0] * k, Eigen::Vector3d::UnitX()))
+                          .toRotationMatrix();
+    speed_ = a.literal<double>("speed_rad_s");
+    move_ = a.literal<bool>("move");
+  }
+
+ private:
+  Status on_start() override {
+    reset_tick();
+    begin_tick();
+    world::Robot& robot = ctx_.robot();
+    // How close the arm as it is now can get to the reach pose.
+    const world::model::Chain before = robot.chain();
+    const ChainKinematics kin_before(before);
+    const double before_error = plan::make_ik_solver("fast", kin_before)->solve(reach_, robot.joint_positions()).position_error_m;
+    std::string why;
+    if (!robot.aggregate_latched_module(&why)) return fail(codes::kAggregateFailed, why);
+    const world::model::Chain& after = robot.chain();
+    context().log("info", *this, fmt::format("aggregated: {} -> {} DOF", before.dof(), after.dof()));
+    if (!move_) return Status::kSuccess;
+    const ChainKinematics& kin = kin_.get(after);
+    auto tracker = plan::make_ik_solver("fast", kin);
+    const Eigen::VectorXd q = robot.joint_positions();
+    const plan::IkResult goal = tracker->solve(reach_, q);
+    if (goal.position_error_m > 0.002 || goal.rotation_error_rad > 2 * M_PI / 180)
+      return fail(codes::kIkUnreachable, fmt::format("the {}-DOF arm cannot reach the pose either ({:.1f} mm off)",
+                                                     after.dof(), goal.position_error_m * 1000));
+    context().log("info", *this,
+                  fmt::format("new reach: the {}-DOF arm gets within {:.1f} mm of {}, the {}-DOF arm within {:.1f} mm",
+                              after.dof(), goal.position_error_m * 1000, format_pose(reach_), before.dof(),
+                              before_error * 1000));
+    blackboard().set<double>("reach_error_before_m", before_error);
+    blackboard().set<double>("reach_error_after_m", goal.position_error_m);
+    std::vector<Eigen::VectorXd> waypoints;
+    Eigen::VectorXd qq = q;
+    const Pose from = kin.end_dock(q);
+    const int steps = std::max(4, static_cast<int>(std::ceil((from.translation() - reach_.translation()).norm() / 0.01)));
+    auto follow = docking::make_tracking_solver(kin);
+    if (!docking::cartesian_segment(*follow, from, reach_, steps, qq, waypoints, 0.01, 5 * M_PI / 180, 0.6, &why)) {
+      // Fall back on a joint-space move to the goal.
+      waypoints.clear();
+      const int n = std::max(4, static_cast<int>(std::ceil((goal.q - q).cwiseAbs().maxCoeff() / 0.05)));
+      for (int i = 1; i <= n; ++i) waypoints.push_back(q + (goal.q - q) * (static_cast<double>(i) / n));
+    }
+    follower_.start(std::move(waypoints), speed_, 0.04, 0.01, 4.0, robot.now());
+    return Status::kRunning;
+  }
+  Status on_running() override {
+    begin_tick();
+    world::Robot& robot = ctx_.robot();
+    if (!robot.dock_status().latched) return fail(codes::kLiftFailed, "the module came off while reaching");
+    switch (follower_.step(robot, robot.now())) {
+      case WaypointFollower::State::kArrived: return Status::kSuccess;
+      case WaypointFollower::State::kStalled:
+        return fail(codes::kArmStalled, fmt::format("the longer arm stalled on its way ({:.3f} rad off)",
+                                                    follower_.error_rad()));
+      case WaypointFollower::State::kMoving: break;
+    }
+    return Status::kRunning;
+  }
+
+  Pose reach_ = Pose::Identity();
+  double speed_ = 0.3;
+  bool move_ = true;
+  WaypointFollower follower_;
+  KinematicsCache kin_;
+};
+
+// --- stow -------------------------------------------------------------------
+
+class Stow final : public RobotAction {
+ public:
+  Stow(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx) {
+    speed_ = a.literal<double>("speed_rad_s");
+    raise_m_ = a.literal<double>("raise_m");
+  }
+
+ private:
+  Status on_start() override {
+    reset_tick();
+    begin_tick();
+    world::Robot& robot = ctx_.robot();
+    const Eigen::VectorXd& home = ctx_.start_joints();
+    const Eigen::VectorXd q = robot.joint_positions();
+    if (home.size() != q.size()) return Status::kSuccess;  // the arm has grown: nothing to return to
+    if ((home - q).cwiseAbs().maxCoeff() < 0.02) return Status::kSuccess;
+    std::vector<Eigen::VectorXd> waypoints;
+    // Straight up first, clear of the target, then joint space home.
+    const ChainKinematics& kin = kin_.get(robot.chain());
+    Pose up = kin.end_dock(q);
+    up.translation().z() += raise_m_;
+    Eigen::VectorXd qq = q;
+    auto tracker = docking::make_tracking_solver(kin);
+    std::string why;
+    if (!docking::cartesian_segment(*tracker, kin.end_dock(q), up, 6, qq, waypoints, 0.01, 0.1, 0.5, &why)) {
+      waypoints.clear();
+      qq = q;
+    }
+    const int n = std::max(2, static_cast<int>(std::ceil((home - qq).cwiseAbs().maxCoeff() / 0.05)));
+    for (int i = 1; i <= n; ++i) waypoints.push_back(qq + (home - qq) * (static_cast<double>(i) / n));
+    follower_.start(std::move(waypoints), speed_, 0.05, 0.01, 4.0, robot.now());
+    return on_running();
+  }
+  Status on_running() override {
+    begin_tick();
+    switch (follower_.step(ctx_.robot(), ctx_.robot().now())) {
+      case WaypointFollower::State::kArrived: return Status::kSuccess;
+      case WaypointFollower::State::kStalled: return fail(codes::kArmStalled, "the arm could not return to its search pose");
+      case WaypointFollower::State::kMoving: break;
+    }
+    return Status::kRunning;
+  }
+  void on_halted() override { hold_here(ctx_.robot()); }
+
+  double speed_ = 0.6, raise_m_ = 0.05;
+  WaypointFollower follower_;
+  KinematicsCache kin_;
+};
+
+}  // namespace
+
+void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
+  r.add(exec::NodeType("locate", exec::NodeKind::kAction,
+                       "Target dock pose in the arm-base frame: tag pose x camera calibration x forward "
+                       "kinematics, robust mean of several sightings")
+            .output<Pose>("out", "the target dock pose (arm-base frame)")
+            .input<int>("samples", 6, "tag sightings averaged")
+            .at_least(1)
+            .input<double>("settle_s", 0.3, "wait this long with the arm held before the first sighting")
+            .at_least(0)
+            .input<double>("timeout_s", 8.0, "fail with target_lost after this long")
+            .greater_than(0)
+            .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Locate>(a, ctx); }));
+  r.add(exec::NodeType("plan_dock", exec::NodeKind::kAction,
+                       "Pre-dock and dock poses and a path to them (IK solver by name; pso_paper is the "
+                       "paper's 1000 x 500 PSO)")
+            .input<Pose>("target", "the target dock pose (arm-base frame)")
+            .output<DockPath>("out", "the path")
+            .input<std::string>("solver", "fast", "IK solver for the dock poses: fast, pso or pso_paper")
+            .input<std::string>("solver_params", "", "solver parameters, e.g. \"particles=200, iterations=100\"")
+            .input<double>("standoff_m", 0.03, "pre-dock distance out along the dock axis")
+            .greater_than(0)
+            .input<double>("hover_m", 0.07, "the transit comes down the dock axis from this far out")
+            .greater_than(0)
+            .input<double>("approach_step_m", 0.004, "waypoint spacing of the approach")
+            .greater_than(0)
+            .input<double>("overtravel_m", 0.0015, "the approach ends this far past the mating pose")
+            .at_least(0)
+            .input<double>("max_position_error_m", 0.0015, "largest IK residual accepted at the dock pose")
+            .greater_than(0)
+            .input<int>("twists", 4, "dock symmetry: turns about the axis tried")
+            .at_least(1)
+            .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<PlanDock>(a, ctx); }));
+  r.add(exec::NodeType("execute", exec::NodeKind::kAction,
+                       "Follows the path's transit to the pre-dock pose (halted: the arm holds where it is)")
+            .input<DockPath>("path", "the path from plan_dock")
+            .input<double>("speed_rad_s", 0.6, "joint speed")
+            .greater_than(0)
+            .input<double>("stall_s", 4.0, "fail with arm_stalled after this long without progress")
+            .greater_than(0)
+            .input<double>("timeout_s", 60.0, "fail with timeout after this long")
+            .greater_than(0)
+            .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Execute>(a, ctx); }));
+  r.add(exec::NodeType("dock", exec::NodeKind::kAction,
+                       "Final approach along the dock axis, latch, verify; fails with dock_miss (and backs "
+                       "out to the pre-dock pose) when the latch does not hold")
+            .input<DockPath>("path", "the path from plan_dock")
+            .input<double>("speed_rad_s", 0.25, "joint speed on the approach")
+            .greater_than(0)
+            .input<double>("latch_timeout_s", 1.5, "wait this long for the latch")
+            .greater_than(0)
+            .input<double>("timeout_s", 40.0, "fail with timeout after this long")
+            .greater_than(0)
+            .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Dock>(a, ctx); }));
+  r.add(exec::NodeType("lift", exec::NodeKind::kAction,
+                       "Lifts the docked target straight up and holds it; fails with lift_failed")
+            .input<double>("height_m", 0.05, "how far up")
+            .greater_than(0)
+            .input<double>("speed_rad_s", 0.3, "joint speed")
+            .greater_than(0)
+            .input<double>("hold_s", 2.0, "hold it there this long")
+            .at_least(0)
+            .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Lift>(a, ctx); }));
+  r.add(exec::NodeType("aggregate", exec::NodeKind::kAction,
+                       "Makes the docked module part of the arm (6 -> 9 DOF) and moves the new end dock to "
+                       "a pose the shorter arm cannot reach")
+            .input<std::vector<double>>("reach_position_m", std::vector<double>{0.0, 0.2, -0.37},
+                                        "the new end dock's goal position (arm-base frame)")
+            .input<std::vector<double>>("reach_rpy_deg", std::vector<double>{180, 0, 0},
+                                        "its orientation, roll pitch yaw (arm-base frame)")
+            .input<double>("speed_rad_s", 0.3, "joint speed")
+            .greater_than(0)
+            .input<bool>("move", true, "false: only aggregate")
+            .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Aggregate>(a, ctx); }));
+  r.add(exec::NodeType("stow", exec::NodeKind::kAction,
+                       "Returns the arm to its search pose (the joints at the start), straight up first")
+            .input<double>("speed_rad_s", 0.6, "joint speed")
+            .greater_than(0)
+            .input<double>("raise_m", 0.05, "first move the end dock up this much")
+            .at_least(0)
+            .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Stow>(a, ctx); }));
+}
+
+}  // namespace dock6d::skills::nodes

@@ -1,0 +1,57 @@
+// Pieces the skill nodes share: a base for actions that drive the robot
+// (polls the camera each tick, knows the control period) and a follower of
+// joint waypoints.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "executive/node.hpp"
+#include "skills/skill_context.hpp"
+#include "skills/skill_nodes.hpp"
+
+namespace dock6d::skills::nodes {
+
+class RobotAction : public exec::StatefulActionNode {
+ public:
+  RobotAction(exec::NodeArgs& args, SkillContext& ctx) : StatefulActionNode(args), ctx_(ctx) {}
+
+ protected:
+  // Call at the top of on_start/on_running: polls the camera and returns the
+  // seconds since the previous tick (0 on the first).
+  double begin_tick() {
+    ctx_.perception().poll();
+    const double now = ctx_.robot().now();
+    const double dt = last_tick_s_ < 0 ? 0.0 : now - last_tick_s_;
+    last_tick_s_ = now;
+    return dt;
+  }
+  void reset_tick() { last_tick_s_ = -1; }
+  SkillContext& ctx_;
+
+ private:
+  double last_tick_s_ = -1;
+};
+
+// Follows joint waypoints with command_joints: advances when every joint is
+// within pass_tol of the waypoint (final_tol for the last one); fails when the
+// arm makes no progress for stall_s.
+class WaypointFollower {
+ public:
+  void start(std::vector<Eigen::VectorXd> waypoints, double speed_rad_s, double pass_tol_rad,
+             double final_tol_rad, double stall_s, double now_s);
+  enum class State { kMoving, kArrived, kStalled };
+  State step(world::Robot& robot, double now_s);
+  std::size_t index() const { return index_; }
+  std::size_t size() const { return waypoints_.size(); }
+  double error_rad() const { return error_; }
+
+ private:
+  std::vector<Eigen::VectorXd> waypoints_;
+  std::size_t index_ = 0;
+  double speed_ = 0.5, pass_tol_ = 0.03, final_tol_ = 0.01, stall_s_ = 3;
+  double best_error_ = 1e9, best_at_s_ = 0, error_ = 0;
+  bool commanded_ = false;
+};
+
+}  // namespace dock6d::skills::nodes

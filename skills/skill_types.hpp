@@ -1,0 +1,47 @@
+// Project types the skill nodes pass on the blackboard: a pose (the located
+// target dock) and a dock path (joint waypoints to the pre-dock pose, then
+// the straight approach along the dock axis).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "executive/value.hpp"
+
+namespace dock6d::skills {
+
+using Pose = Eigen::Isometry3d;
+
+struct DockPath {
+  int dof = 0;
+  // Joint waypoints from the current joints to the pre-dock pose (transit).
+  std::vector<Eigen::VectorXd> transit;
+  // Joint waypoints from the pre-dock pose to the dock pose, the end dock
+  // moving straight along the target dock's axis.
+  std::vector<Eigen::VectorXd> approach;
+  Pose target_dock = Pose::Identity();  // arm-base frame
+  Pose pre_dock = Pose::Identity();     // end dock pose at the start of the approach
+  Pose dock = Pose::Identity();         // end dock pose mated with the target
+  double dock_position_error_m = 0;     // IK residual at the dock pose
+  double dock_angle_error_rad = 0;
+  std::string solver;
+};
+
+// One line for logs and tree views: "x y z m, rpy deg".
+std::string format_pose(const Pose& p);
+
+}  // namespace dock6d::skills
+
+template <>
+struct dock6d::exec::ValueTraits<Eigen::Isometry3d> {
+  static constexpr std::string_view name = "pose";
+  static std::string format(const Eigen::Isometry3d& p) { return dock6d::skills::format_pose(p); }
+};
+
+template <>
+struct dock6d::exec::ValueTraits<dock6d::skills::DockPath> {
+  static constexpr std::string_view name = "dock_path";
+  static std::string format(const dock6d::skills::DockPath& p);
+};

@@ -1,0 +1,51 @@
+// `dock6d run` for missions that drive the robot: builds the ODE world from
+// the world file and the scenario, binds the skills to it, ticks the tree on
+// the robot's clock, judges the run from ground truth (evaluator) and writes
+// summary.json, trace.jsonl, telemetry.csv and tree.txt (DESIGN.md section 4).
+//
+// Defaults (so that `dock6d run missions/dock_and_aggregate.yaml` works):
+// the world is <mission folder>/worlds/default.yaml, the scenario
+// <mission folder>/scenarios/table1.yaml#C-1 near.
+//
+// A run that fails, throws or is interrupted (SIGINT/SIGTERM) still writes
+// its summary: status failure (interrupted) or error.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "executive/registry.hpp"
+#include "skills/skill_context.hpp"
+
+namespace dock6d::tools {
+
+struct MissionRunOptions {
+  std::string mission;
+  std::string world;              // empty: the default next to the mission
+  std::string scenario;           // S.yaml or S.yaml#NAME; empty: the default
+  std::optional<std::uint64_t> seed;  // overrides the scenario's
+  std::string noise;              // overrides the scenario's noise profile
+  std::string faults;             // fault file (missions/faults/)
+  std::string out;                // results folder (empty: none written)
+  bool video = false;             // out/video.mp4
+  bool quiet = false;
+  double telemetry_period_s = 0.05;
+};
+
+// The registry `dock6d run` uses: built-in nodes and skill nodes bound to
+// `context`.
+exec::Registry make_robot_registry(skills::SkillContext& context);
+
+// True if the mission file names any skill node type (then it needs the
+// robot world). Unreadable files answer false (the loader reports them).
+bool mission_uses_robot(const std::string& mission_path);
+
+// Runs it; returns the exit code (0 success, 1 failure, 2 bad input or error).
+int run_robot_mission(const MissionRunOptions& options);
+
+// The default world and scenario for a mission file.
+std::string default_world_for(const std::string& mission_path);
+std::string default_scenario_for(const std::string& mission_path);
+
+}  // namespace dock6d::tools
