@@ -16,9 +16,9 @@ tree:
   sequence:
     - log: {message: "looking for tag {tag_id}"}
     - state_machine:
-        initial: search
+        initial: seek
         states:
-          search:
+          seek:
             tree:
               recover:
                 attempts: 5
@@ -34,8 +34,8 @@ tree:
                     sequence:
                       - log: {level: warn, message: "target lost after {looks} looks: {failure_message}"}
                       - wait: {duration_s: 0.3}
-            on: {success: dock, failure: FAILURE}
-          dock:
+            on: {success: attach, failure: FAILURE}
+          attach:
             tree:
               parallel:
                 success_threshold: 1
@@ -50,6 +50,6 @@ tree:
                   - reactive_sequence:
                       - check: {key: "{battery}", op: gt, value: 0.2}
                       - wait: {duration_s: 30}
-            on: {success: SUCCESS, timeout: search}
+            on: {success: SUCCESS, timeout: seek}
     - check: {key: "{docked}", op: eq, value: true}
     - log: {message: "docked with tag {tag_id} after {looks} looks"}

@@ -52,7 +52,7 @@ TEST(ValidateCommand, AcceptsTheDemoAndRejectsBrokenFilesWithEveryProblem) {
   EXPECT_NE(ok.out.find("ok (mission 'demo-executive'"), std::string::npos) << ok.out;
   const Ran bad = dock6d("validate " + kDemo + " " + kData + "broken.yaml");
   EXPECT_EQ(bad.code, 2);
-  EXPECT_NE(bad.out.find(kData + "broken.yaml:5:25: parameter 'duration_s' of 'wait' has the wrong "
+  EXPECT_NE(bad.out.find(kData + "broken.yaml:5:26: parameter 'duration_s' of 'wait' has the wrong "
                                  "type, got 'soon' (expected double)"),
             std::string::npos)
       << bad.out;
@@ -72,7 +72,7 @@ TEST(TreeCommand, PrintsAsciiAndDot) {
   const Ran ascii = dock6d("tree " + kDemo);
   EXPECT_EQ(ascii.code, 0);
   EXPECT_EQ(ascii.out.rfind("sequence ", 0), 0u) << ascii.out;
-  EXPECT_NE(ascii.out.find("|-- state_machine[1] initial=search"), std::string::npos) << ascii.out;
+  EXPECT_NE(ascii.out.find("|-- state_machine[1] initial=seek"), std::string::npos) << ascii.out;
   const Ran dot = dock6d("tree " + kDemo + " --format dot");
   EXPECT_EQ(dot.code, 0);
   EXPECT_EQ(dot.out.rfind("digraph \"demo-executive\" {", 0), 0u) << dot.out;

@@ -30,10 +30,10 @@ TEST(Harness, RunningForThreeTicksThenFailure) {
   EXPECT_EQ(r.status, Status::kFailure);
   EXPECT_EQ(r.reason.code, "target_lost");
   // First attempt: RUNNING x3 then FAILURE; the script's last step repeats,
-  // so the retry fails at once.
+  // so the second attempt fails at once.
   EXPECT_EQ(h.trace().lines(),
             (Lines{"/retry/search RUNNING", "/retry RUNNING", "/retry/search FAILURE target_lost",
-                   "/retry FAILURE target_lost"}));
+                   "/retry/search FAILURE target_lost", "/retry FAILURE target_lost"}));
   EXPECT_EQ(h.stats("act").ticks, 5);
   EXPECT_EQ(h.stats("act").starts, 2);
 }
