@@ -52,7 +52,11 @@ BlobObservation BlobTracker::track(const cv::Mat& bgr, cv::Point2d centre_px) {
     throw std::invalid_argument("BlobTracker::track: expected a non-empty CV_8UC3 BGR image");
   BlobObservation out;
   out.centre_px = centre_px;
-  const int ds = options_.downsample;
+  out.error_axis = options_.error_axis;
+  // Frames too small to downsample are thresholded at full resolution.
+  const int ds = bgr.cols >= 2 * options_.downsample && bgr.rows >= 2 * options_.downsample
+                     ? options_.downsample
+                     : 1;
 
   // 1. Coarse mask: nearest-neighbour downsampling keeps pixel (ds*x, ds*y)
   // (OpenCV computes the source index as floor(x * ds) when the scale

@@ -32,6 +32,11 @@ namespace dock6d::skills::vision {
 // Thresholds use OpenCV's HSV ranges for 8-bit images: hue 0..179 (degrees
 // halved), saturation and value 0..255. Neon green (#39FF14) is hue ~56,
 // saturation ~235, value 255.
+// Which image axis the error E is measured along: the one perpendicular to
+// the bar in the image, i.e. the direction the target moves when the rig
+// turns (image x for the paper's camera mounting).
+enum class ErrorAxis { kImageX, kImageY };
+
 struct BlobTrackerOptions {
   int hue_min = 40;         // lowest hue accepted (OpenCV units, 0..179)
   int hue_max = 85;         // highest hue accepted
@@ -41,6 +46,7 @@ struct BlobTrackerOptions {
   int open_kernel_px = 3;   // opening (speckle removal) kernel on the downsampled mask; 0 = off
   int close_kernel_px = 3;  // closing (hole filling) kernel on the downsampled mask; 0 = off
   double min_area_px = 30;  // smaller blobs (full-resolution pixels) are noise: "not seen"
+  ErrorAxis error_axis = ErrorAxis::kImageX;  // the axis E is measured along
 
   // True when the options make sense; otherwise false with the reason.
   bool IsValid(std::string* error) const;
@@ -55,12 +61,20 @@ struct BlobObservation {
   // centroid - centre (x right, y down); both 0 when not seen.
   double offset_x_px = 0;
   double offset_y_px = 0;
+  ErrorAxis error_axis = ErrorAxis::kImageX;  // from the options
 
-  // The paper's error E: |offset along image x|, +infinity when not seen.
+  // The paper's error E: |offset along the error axis| (image x by
+  // default), +infinity when not seen.
   double error_px() const {
-    return seen ? std::abs(offset_x_px) : std::numeric_limits<double>::infinity();
+    return seen ? std::abs(signed_error_px()) : std::numeric_limits<double>::infinity();
   }
-  // Signed E (positive: blob right of centre), +infinity when not seen.
+  // Signed E (positive: blob right of / below the centre), +infinity when
+  // not seen.
+  double signed_error_px() const {
+    if (!seen) return std::numeric_limits<double>::infinity();
+    return error_axis == ErrorAxis::kImageX ? offset_x_px : offset_y_px;
+  }
+  // The signed image-x offset whatever the error axis, +infinity when not seen.
   double signed_error_x_px() const {
     return seen ? offset_x_px : std::numeric_limits<double>::infinity();
   }

@@ -72,6 +72,14 @@ double detector_corner_offset_px(const TagDetectorOptions& o) {
   return 0.375;
 }
 
+const Eigen::Isometry3d& pose_nearest_normal(const TagDetection& d, const Eigen::Vector3d& expected) {
+  if (!d.alternative_tag_in_camera) return d.tag_in_camera;
+  const Eigen::Vector3d n = expected.normalized();
+  const double primary = d.tag_in_camera.linear().col(2).dot(n);
+  const double alternative = d.alternative_tag_in_camera->linear().col(2).dot(n);
+  return alternative > primary ? *d.alternative_tag_in_camera : d.tag_in_camera;
+}
+
 struct TagDetector::Raw {
   TagDetection tag;
   std::string rejected;  // empty when accepted
@@ -122,6 +130,13 @@ TagDetector& TagDetector::operator=(TagDetector&&) noexcept = default;
 
 std::vector<TagDetector::Raw> TagDetector::run(const cv::Mat& image) {
   if (image.empty()) throw std::invalid_argument("TagDetector: empty image");
+  // The library crashes on images whose decimated height is under 3 rows
+  // (measured on Debian's 3.3.0); no tag fits in so few pixels anyway.
+  const int min_side = std::max(16, static_cast<int>(std::ceil(4 * options_.quad_decimate)));
+  if (image.cols < min_side || image.rows < min_side)
+    throw std::invalid_argument("TagDetector: image " + std::to_string(image.cols) + "x" +
+                                std::to_string(image.rows) + " is too small (need at least " +
+                                std::to_string(min_side) + " px each way)");
   if (image.type() == CV_8UC3) {
     cv::cvtColor(image, grey_, cv::COLOR_BGR2GRAY);
   } else if (image.type() == CV_8UC1) {

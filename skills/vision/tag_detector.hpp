@@ -109,6 +109,14 @@ struct TagDetection {
   double alternative_reprojection_error_px = 0;
 };
 
+// Of the detection's pose and its alternative (if any), the one whose tag z
+// axis (into the tag) is closer to `expected_tag_z_in_camera` (unit or not):
+// a prior such as "the tag lies face up on the table, so its z points down",
+// expressed in the camera frame through the arm's kinematics. Resolves the
+// planar flip of small or distant tags.
+const Eigen::Isometry3d& pose_nearest_normal(const TagDetection& detection,
+                                             const Eigen::Vector3d& expected_tag_z_in_camera);
+
 class TagDetector {
  public:
   // Throws std::invalid_argument when options.IsValid() is false or the

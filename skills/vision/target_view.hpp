@@ -26,7 +26,7 @@ struct TargetView {
 };
 
 struct TargetInViewOptions {
-  double delta_px = 12;     // centred when E = |blob x offset| <= delta_px
+  double delta_px = 12;     // centred when E (blob offset along the error axis) <= delta_px
   bool require_tag = true;  // also require the expected tag to be seen
 };
 

@@ -42,6 +42,7 @@ TEST(BlobTracker, ErrorIsSignedImageXOffsetAndInfiniteWhenNothingSeen) {
   EXPECT_FALSE(none.seen);
   EXPECT_TRUE(std::isinf(none.error_px()) && none.error_px() > 0);
   EXPECT_TRUE(std::isinf(none.signed_error_x_px()) && none.signed_error_x_px() > 0);
+  EXPECT_TRUE(std::isinf(none.signed_error_px()) && none.signed_error_px() > 0);
   EXPECT_TRUE(std::isinf(none.offset_norm_px()));
 
   // A blob 40.5 px left of centre and 20 px below it.
@@ -49,6 +50,7 @@ TEST(BlobTracker, ErrorIsSignedImageXOffsetAndInfiniteWhenNothingSeen) {
   const BlobObservation b = tracker.track(img);
   ASSERT_TRUE(b.seen);
   EXPECT_NEAR(b.signed_error_x_px(), -40.5, 1e-9);
+  EXPECT_NEAR(b.signed_error_px(), -40.5, 1e-9);
   EXPECT_NEAR(b.error_px(), 40.5, 1e-9);
   EXPECT_NEAR(b.offset_y_px, 19.5, 1e-9);
   EXPECT_NEAR(b.offset_norm_px(), std::hypot(40.5, 19.5), 1e-9);
@@ -57,6 +59,18 @@ TEST(BlobTracker, ErrorIsSignedImageXOffsetAndInfiniteWhenNothingSeen) {
   const BlobObservation c = tracker.track(img, cv::Point2d(300, 200));
   EXPECT_NEAR(c.offset_x_px, -21, 1e-9);
   EXPECT_NEAR(c.offset_y_px, 59, 1e-9);
+}
+
+TEST(BlobTracker, ErrorAxisCanBeImageY) {
+  BlobTrackerOptions o;
+  o.error_axis = ErrorAxis::kImageY;
+  BlobTracker tracker(o);
+  cv::Mat img = grey_frame();
+  cv::rectangle(img, cv::Rect(270, 250, 19, 19), kNeon, cv::FILLED);  // centre (279, 259)
+  const BlobObservation b = tracker.track(img);
+  EXPECT_NEAR(b.signed_error_px(), 19.5, 1e-9);
+  EXPECT_NEAR(b.error_px(), 19.5, 1e-9);
+  EXPECT_NEAR(b.signed_error_x_px(), -40.5, 1e-9);
 }
 
 TEST(BlobTracker, LargestBlobWins) {
@@ -130,6 +144,28 @@ TEST(BlobTracker, DownsamplingDoesNotChangeTheAnswer) {
   EXPECT_NEAR(ra.centroid_px.x, rc.centroid_px.x, 1e-9);
   EXPECT_DOUBLE_EQ(ra.area_px, rb.area_px);
   EXPECT_DOUBLE_EQ(ra.area_px, rc.area_px);
+}
+
+TEST(BlobTracker, TinyAndSubImagesWork) {
+  BlobTrackerOptions o;
+  o.min_area_px = 1;
+  o.open_kernel_px = 0;
+  BlobTracker t(o);
+  for (const cv::Size s : {cv::Size(1, 1), cv::Size(2, 1), cv::Size(640, 1), cv::Size(3, 5)}) {
+    const BlobObservation b = t.track(cv::Mat(s, CV_8UC3, kNeon));
+    ASSERT_TRUE(b.seen) << s;
+    EXPECT_DOUBLE_EQ(b.area_px, s.area()) << s;
+    EXPECT_NEAR(b.centroid_px.x, (s.width - 1) / 2.0, 1e-9) << s;
+  }
+  // A non-continuous view into a bigger frame.
+  cv::Mat big = grey_frame();
+  cv::Mat view = big(cv::Rect(1, 1, 301, 201));
+  cv::rectangle(view, cv::Rect(10, 10, 20, 20), kNeon, cv::FILLED);
+  BlobTracker d;
+  const BlobObservation b = d.track(view);
+  ASSERT_TRUE(b.seen);
+  EXPECT_NEAR(b.centroid_px.x, 19.5, 1e-9);
+  EXPECT_NEAR(b.offset_x_px, 19.5 - 150, 1e-9);
 }
 
 TEST(BlobTracker, BadOptionsAndImagesAreRejected) {

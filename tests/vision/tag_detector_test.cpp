@@ -168,6 +168,27 @@ TEST_F(TagDetectorTest, PoseAccuracyOverWorkingRange) {
   }
 }
 
+// A 40 mm tag at 1 m, tilted 20 deg: with full-resolution quads (no blur)
+// the detector's pose flips (measured: 38.7 deg off); a prior on the tag's
+// normal picks the alternative, which is right within a few degrees.
+TEST_F(TagDetectorTest, NormalPriorResolvesTheFlip) {
+  TagDetectorOptions o = options();
+  o.quad_decimate = 1;
+  o.quad_sigma = 0;
+  TagDetector det(o, k_);
+  const auto T = tag_pose(1.0, 0, 20 * kDeg, 0, 0.02, -0.03);
+  const auto tag = det.detect(renderer_.render(k_, {{3, kTag, T}}, {}));
+  ASSERT_TRUE(tag);
+  ASSERT_TRUE(tag->alternative_tag_in_camera);
+  EXPECT_GT(rotation_error_deg(tag->tag_in_camera, T), 20);
+  const Eigen::Vector3d prior = (T.linear() * Eigen::AngleAxisd(15 * kDeg, Eigen::Vector3d::UnitX()))
+                                    .col(2);  // the truth's normal, roughly (15 deg off)
+  const Eigen::Isometry3d& picked = pose_nearest_normal(*tag, prior);
+  EXPECT_LT(rotation_error_deg(picked, T), 3.0);
+  // With the flipped normal as prior, the flipped one is chosen.
+  EXPECT_EQ(&pose_nearest_normal(*tag, tag->tag_in_camera.linear().col(2)), &tag->tag_in_camera);
+}
+
 TEST_F(TagDetectorTest, DistortionIsUndistortedBeforePoseEstimation) {
   world::CameraIntrinsics kd = k_;
   kd.distortion = {-0.28, 0.09, 0.001, -0.0008, 0.0};  // strong barrel, a cheap wide lens
@@ -299,6 +320,10 @@ TEST_F(TagDetectorTest, BadOptionsAndIntrinsicsAreRejected) {
   EXPECT_THROW(TagDetector(options(), bad), std::invalid_argument);
   TagDetector det(options(), k_);
   EXPECT_THROW(det.detect(cv::Mat(10, 10, CV_32F)), std::invalid_argument);
+  // The library itself crashes on images a few pixels high: refused.
+  for (const cv::Size s : {cv::Size(1, 1), cv::Size(640, 2), cv::Size(640, 4), cv::Size(15, 480)})
+    EXPECT_THROW(det.detect(cv::Mat(s, CV_8UC1, cv::Scalar(0))), std::invalid_argument) << s;
+  EXPECT_TRUE(det.detect_all(cv::Mat(16, 16, CV_8UC1, cv::Scalar(0))).empty());
 }
 
 }  // namespace
