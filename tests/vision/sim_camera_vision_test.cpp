@@ -91,5 +91,71 @@ TEST(SimCameraVision, RenderedTagAndMarkerAreFoundWhereTheGeometrySays) {
   EXPECT_LT(worst_blob, 1.0);  // the projected centre of a tilted square is not its centroid, but close
 }
 
+// The sim's full sensor (true lens distortion, blur, pixel noise as in a
+// hardware_like profile) against the detector given the same distortion.
+TEST(SimCameraVision, DistortedNoisySensorFramesGiveThePose) {
+  world::sim::CameraOptions cam;
+  cam.distortion = {-0.12, 0.03, 0.0005, -0.0004, 0.0};
+  world::sim::NoiseProfile noise;
+  noise.pixel_noise_sigma = 3;
+  noise.blur_sigma_px = 0.6;
+  const world::sim::PinholeModel pm = world::sim::pinhole(cam);
+  world::CameraIntrinsics k;
+  k.width_px = cam.width_px;
+  k.height_px = cam.height_px;
+  k.fx = pm.fx;
+  k.fy = pm.fy;
+  k.cx = pm.cx;
+  k.cy = pm.cy;
+  k.distortion = cam.distortion;
+  world::CameraIntrinsics k_naive = k;
+  k_naive.distortion.clear();
+
+  skills::vision::TagDetectorOptions o;
+  o.tag_size_m = 0.04;
+  o.expected_tag_id = 0;
+  skills::vision::TagDetector detector(o, k), naive(o, k_naive);
+  world::sim::CameraSensor sensor(cam, noise, 0, 42);
+
+  Eigen::Isometry3d camera_in_table = Eigen::Isometry3d::Identity();
+  camera_in_table.translation() = Eigen::Vector3d(0.0, 0.0, 0.30);
+  camera_in_table.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  double worst_t = 0, worst_r = 0, worst_naive_t = 0;
+  for (const Eigen::Vector2d& at : {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.11, 0.07),
+                                   Eigen::Vector2d(-0.12, -0.06)}) {
+    world::sim::Scene scene;
+    scene.has_tag = true;
+    scene.camera_in_table = camera_in_table;
+    Eigen::Isometry3d tag = Eigen::Isometry3d::Identity();
+    tag.translation() = Eigen::Vector3d(at.x(), at.y(), 0.01);
+    tag.linear() = (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()) *
+                    Eigen::AngleAxisd(25 * kDeg, Eigen::Vector3d::UnitX()) *
+                    Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+                       .toRotationMatrix();
+    scene.tag.pose = tag;
+    scene.tag.size_m = 0.04;
+    scene.marker.size_m = 0;
+    const cv::Mat img = sensor.capture(scene, 1.0);
+    const Eigen::Isometry3d truth = camera_in_table.inverse() * tag;
+    std::string why;
+    const auto seen = detector.detect(img, &why);
+    ASSERT_TRUE(seen) << why;
+    const auto seen_naive = naive.detect(img, &why);
+    ASSERT_TRUE(seen_naive) << why;
+    worst_t = std::max(worst_t, (seen->tag_in_camera.translation() - truth.translation()).norm());
+    worst_naive_t =
+        std::max(worst_naive_t, (seen_naive->tag_in_camera.translation() - truth.translation()).norm());
+    worst_r = std::max(worst_r, Eigen::AngleAxisd(seen->tag_in_camera.rotation().transpose() *
+                                                  truth.rotation())
+                                    .angle());
+  }
+  std::printf("sim sensor (k1 -0.12, blur 0.6, noise 3) at 0.3 m: translation max %.2f mm (%.2f mm ignoring "
+              "distortion), rotation max %.2f deg\n",
+              worst_t * 1e3, worst_naive_t * 1e3, worst_r / kDeg);
+  EXPECT_LT(worst_t, 2e-3);
+  EXPECT_LT(worst_r, 1.5 * kDeg);
+  EXPECT_GT(worst_naive_t, 2 * worst_t);
+}
+
 }  // namespace
 }  // namespace dock6d
