@@ -152,7 +152,10 @@ TEST_F(Docking, UnlatchReleasesTheTarget) {
 
 TEST(Target, StaysUnderAGentlePushAndSlidesOrTopplesUnderAHardOne) {
   auto w = SimWorld::create(default_world());
+  w->wait(2.0);  // long enough for the resting target to fall asleep
   const auto t0 = w->truth();
+  EXPECT_TRUE(t0.target_on_table);
+  EXPECT_LT(t0.target_height_m, 1e-3);
   const Eigen::Vector3d top = t0.target_dock_in_table.translation() - Eigen::Vector3d(0, 0, 0.01);
   const Eigen::Vector3d low = t0.target_dock_in_table.translation() - Eigen::Vector3d(0, 0, 0.155);
   for (int i = 0; i < 300; ++i) {

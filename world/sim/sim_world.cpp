@@ -568,6 +568,9 @@ struct SimWorld::Impl {
     for (std::size_t k = 0; k < mod.links.size(); ++k) parts.push_back(link_mass(mod.links[k], frames[k]));
     bodies.push_back(make_body(world.get(), parts));
     target_body = static_cast<int>(bodies.size()) - 1;
+    // A target at rest on its support sleeps (ODE auto-disable): it costs
+    // nothing until something touches or pushes it, which wakes it.
+    dBodySetAutoDisableFlag(bodies.back(), 1);
     const Iso bp = body_pose(bodies.back());
     target_links.resize(mod.links.size());
     for (std::size_t k = 0; k < mod.links.size(); ++k) {
@@ -663,12 +666,17 @@ struct SimWorld::Impl {
     for (auto& j : joints) servo(j, dt, play);
     if (push_pending) {
       const auto& l = target_links[0];
+      dBodyEnable(bodies[static_cast<std::size_t>(l.body)]);
       dBodyAddForceAtPos(bodies[static_cast<std::size_t>(l.body)], push_force.x(), push_force.y(), push_force.z(),
                          push_point.x(), push_point.y(), push_point.z());
       push_pending = false;
     }
     any_end_contact = any_dock_contact = false;
-    target_touches_support = target_touches_table = false;
+    // A sleeping target is not collided with the static world: it still
+    // rests where it was when it fell asleep.
+    const bool target_sleeps =
+        target_body >= 0 && !dBodyIsEnabled(bodies[static_cast<std::size_t>(target_body)]);
+    if (!target_sleeps) target_touches_support = target_touches_table = false;
     dSpaceCollide(space.get(), this, &Impl::near_callback);
     if (any_end_contact) last_end_contact_step = steps + 1;
     if (any_dock_contact) last_dock_contact_step = steps + 1;

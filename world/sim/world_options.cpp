@@ -272,6 +272,14 @@ TargetPlacement target_from_yaml(const YAML::Node& node, const std::string& file
   return t;
 }
 
+std::string default_world_path() {
+  // This file is world/sim/world_options.cpp.
+  return (fs::path(__FILE__).parent_path().parent_path().parent_path() / "missions" / "worlds" /
+          "default.yaml")
+      .lexically_normal()
+      .string();
+}
+
 WorldOptions load_world_options(const std::string& path) {
   if (!fs::exists(path)) throw WorldFileError(fmt::format("{}:1:1: cannot open world file", path));
   YAML::Node root;

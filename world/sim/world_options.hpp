@@ -168,6 +168,9 @@ struct WorldOptions {
   NoiseProfile noise;        // the active profile
 };
 
+// missions/worlds/default.yaml of the source tree.
+std::string default_world_path();
+
 // Loads a world file. Throws WorldFileError on bad data or a missing file.
 WorldOptions load_world_options(const std::string& path);
 
