@@ -175,3 +175,54 @@ TEST(PoseError, Measures) {
 }
 
 }  // namespace
+
+namespace {
+
+// A module entered from dock B: dock A seen from dock B is the inverse of
+// dock B seen from dock A at the same joint angles (reversed order), and
+// every link box lands in the same place.
+TEST(ReversedModule, IsTheSameBodyFromTheOtherEnd) {
+  const m::ModuleSpec mod = m::load_module(m::default_data_path("superbot_module.yaml"));
+  m::Chain fwd, rev;
+  fwd.append(mod);
+  rev.append(m::reversed(mod));
+  std::string why;
+  ASSERT_TRUE(rev.is_valid(&why)) << why;
+  const k::ChainKinematics kf(fwd), kr(rev);
+  ASSERT_EQ(kr.dof(), 3);
+  EXPECT_TRUE(kr.lower().isApprox(kf.lower().reverse()));
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int t = 0; t < 10; ++t) {
+    Eigen::VectorXd q(3);
+    for (int i = 0; i < 3; ++i) q[i] = u(rng);
+    const Eigen::VectorXd qr = q.reverse();
+    const k::Pose b_in_a = kf.end_dock(q);
+    const k::Pose a_in_b = kr.end_dock(qr);
+    EXPECT_TRUE((b_in_a * a_in_b).isApprox(k::Pose::Identity(), 1e-12));
+    for (int i = 0; i <= 3; ++i) {
+      // Link i of the forward module is link 3-i of the reversed one.
+      const k::Pose box_f = kf.frame(q, kf.link_ref(0, i)) * mod.links[i].box_center;
+      const k::Pose box_r = b_in_a * kr.frame(qr, kr.link_ref(0, 3 - i)) *
+                            rev.modules[0].links[3 - i].box_center;
+      EXPECT_TRUE(box_f.isApprox(box_r, 1e-12)) << "link " << i;
+      const Eigen::Vector3d com_f = kf.frame(q, kf.link_ref(0, i)) * mod.links[i].com;
+      const Eigen::Vector3d com_r =
+          b_in_a * kr.frame(qr, kr.link_ref(0, 3 - i)) * rev.modules[0].links[3 - i].com;
+      EXPECT_LT((com_f - com_r).norm(), 1e-12);
+      const Eigen::Matrix3d rf = kf.frame(q, kf.link_ref(0, i)).linear();
+      const Eigen::Matrix3d rr = (b_in_a * kr.frame(qr, kr.link_ref(0, 3 - i))).linear();
+      EXPECT_TRUE((rf * mod.links[i].inertia * rf.transpose())
+                      .isApprox(rr * rev.modules[0].links[3 - i].inertia * rr.transpose(), 1e-12));
+    }
+  }
+  // Reversing twice gives the module back.
+  const m::ModuleSpec twice = m::reversed(m::reversed(mod));
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_TRUE(twice.joints[j].origin.isApprox(mod.joints[j].origin, 1e-12));
+    EXPECT_TRUE(twice.joints[j].axis.isApprox(mod.joints[j].axis, 1e-12));
+  }
+  EXPECT_TRUE(twice.dock_b.isApprox(mod.dock_b, 1e-12));
+}
+
+}  // namespace

@@ -30,6 +30,44 @@ Pose mated_connection(double turn_rad) {
   return p;
 }
 
+namespace {
+
+// A link re-expressed in a frame `to_new` (old link frame in the new one).
+LinkSpec moved(const LinkSpec& l, const Pose& to_new) {
+  LinkSpec out = l;
+  out.box_center = to_new * l.box_center;
+  out.com = to_new * l.com;
+  out.inertia = to_new.linear() * l.inertia * to_new.linear().transpose();
+  return out;
+}
+
+}  // namespace
+
+ModuleSpec reversed(const ModuleSpec& m) {
+  // Old joint j: frame P_j = P_{j-1} O_j Rot(a_j, q_j), dock B = P_{n-1} B.
+  // Reversed joint k = old j = n-1-k sits where old joint j is, attached to
+  // the old parent side: origin B^-1 (k = 0) or O_{j+1}^-1, axis -a_j.
+  const int n = m.dof();
+  ModuleSpec r;
+  r.name = m.name;
+  for (int k = 0; k < n; ++k) {
+    const int j = n - 1 - k;
+    JointSpec js = m.joints[j];
+    js.origin = (k == 0 ? m.dock_b : m.joints[j + 1].origin).inverse();
+    js.axis = -m.joints[j].axis;
+    r.joints.push_back(js);
+  }
+  // New link 0 is old link n, seen from dock B; new link i (>= 1) is old
+  // link n-i, seen from old joint n-i's frame before its rotation.
+  r.links.push_back(moved(m.links[n], m.dock_b.inverse()));
+  for (int i = 1; i <= n; ++i) {
+    const int j = n - i;
+    r.links.push_back(moved(m.links[j], m.joints[j].origin.inverse()));
+  }
+  r.dock_b = m.joints[0].origin.inverse();
+  return r;
+}
+
 bool ModuleSpec::is_valid(std::string* why) const {
   if (joints.empty()) return fail(why, fmt::format("module '{}' has no joints", name));
   if (links.size() != joints.size() + 1) {

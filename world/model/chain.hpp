@@ -59,6 +59,13 @@ struct ModuleSpec {
   bool is_valid(std::string* why = nullptr) const;
 };
 
+// The same module entered from dock B: its dock B becomes dock A, joints
+// and links in reverse order, each joint's axis negated so that the angles
+// keep their meaning (reversed joint k is joint dof-1-k with the same angle
+// and limits), link boxes, coms and inertias re-expressed in the new link
+// frames. Aggregating a target latched by its dock B appends reversed(module).
+ModuleSpec reversed(const ModuleSpec& module);
+
 // The connection of two mated docks: the next module's dock A frame in the
 // previous module's dock B frame. The faces touch (zero offset) and their
 // z axes are opposite; `turn_rad` is the rotation about the dock normal
