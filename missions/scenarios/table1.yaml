@@ -20,12 +20,12 @@
 # straight down over radius 0.50 m with the camera at radius 0.56 m and
 # height 0.406 - 0.252 cos a; q = [a, 0, -a, -a, 180, -a] the same with the
 # camera turned to the inside (radius 0.44 m).
-#   near: a = 76.7 deg: camera 0.180 m over a flat target's top, end dock 0.160 m
+#   near: a = 80.0 deg: camera 0.194 m over a flat target's top, end dock 0.174 m
 #   far:  a = 89.3 deg: camera 0.235 m over it, end dock 0.215 m
 # Near and far: the paper's docks start 25 mm and 100 mm apart; this camera
 # (65 deg hfov, 60 mm beside the dock) needs about 0.135 m of standoff to
 # hold the marker and the whole tag in view with the target under the dock,
-# so the start gaps here are 0.160 m (near) and 0.215 m (far).
+# so the start gaps here are 0.174 m (near) and 0.215 m (far).
 #
 #   C-1: under the arm, dock normal to the end dock; near and far starts.
 #   C-2: displaced half a module (84 mm) to the left or right of the end
@@ -55,7 +55,7 @@ scenarios:
     category: C-1
     setting: near
     target: {position_m: [0.50, 0.0, 0.0], rpy_deg: [0, 0, 90]}
-    arm_start_deg: [76.7, 0, -76.7, -76.7, 0, 76.7]
+    arm_start_deg: [80.0, 0, -80.0, -80.0, 0, 80.0]
     seed: 1001
   - name: C-1 far
     category: C-1

@@ -37,6 +37,7 @@ class Search final : public RobotAction {
     reset_tick();
     controller_ = control::SearchController(options_);
     seen_in_a_row_ = 0;
+    frames_ = 0;
     last_sequence_ = ctx_.perception().frame_sequence();
     return on_running();
   }
@@ -45,10 +46,13 @@ class Search final : public RobotAction {
     Perception& p = ctx_.perception();
     if (p.frame_sequence() != last_sequence_) {
       last_sequence_ = p.frame_sequence();
+      ++frames_;
       ctx_.last_blob_error_px = p.blob().error_px();
       seen_in_a_row_ = p.blob().seen ? seen_in_a_row_ + 1 : 0;
       if (seen_in_a_row_ >= confirm_frames_) return Status::kSuccess;  // keep the wheel as it is
     }
+    // Look before turning: the marker may be in view already.
+    if (frames_ < confirm_frames_ + 1 && elapsed() < 1.0) return Status::kRunning;
     if (elapsed() > timeout_s_)
       return fail(codes::kTimeout, fmt::format("marker not seen in {} s of search ({} jumps)", timeout_s_,
                                                controller_.jumps()));
@@ -62,6 +66,7 @@ class Search final : public RobotAction {
   double timeout_s_ = 300;
   int confirm_frames_ = 2;
   int seen_in_a_row_ = 0;
+  int frames_ = 0;
   std::uint64_t last_sequence_ = 0;
 };
 

@@ -205,7 +205,7 @@ class Execute final : public RobotAction {
   void on_halted() override { hold_here(ctx_.robot()); }
 
   exec::Input<DockPath> path_;
-  double speed_ = 0.6, stall_s_ = 4, timeout_s_ = 60;
+  double speed_ = 0.3, stall_s_ = 4, timeout_s_ = 60;
   WaypointFollower follower_;
 };
 
@@ -512,7 +512,7 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
   r.add(exec::NodeType("execute", exec::NodeKind::kAction,
                        "Follows the path's transit to the pre-dock pose (halted: the arm holds where it is)")
             .input<DockPath>("path", "the path from plan_dock")
-            .input<double>("speed_rad_s", 0.6, "joint speed")
+            .input<double>("speed_rad_s", 0.3, "joint speed (largest joint), smooth starts and stops")
             .greater_than(0)
             .input<double>("stall_s", 4.0, "fail with arm_stalled after this long without progress")
             .greater_than(0)
@@ -523,7 +523,7 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
                        "Final approach along the dock axis, latch, verify; fails with dock_miss (and backs "
                        "out to the pre-dock pose) when the latch does not hold")
             .input<DockPath>("path", "the path from plan_dock")
-            .input<double>("speed_rad_s", 0.25, "joint speed on the approach")
+            .input<double>("speed_rad_s", 0.12, "joint speed on the approach")
             .greater_than(0)
             .input<double>("latch_timeout_s", 1.5, "wait this long for the latch")
             .greater_than(0)

@@ -33,13 +33,17 @@ class RobotAction : public exec::StatefulActionNode {
   double last_tick_s_ = -1;
 };
 
-// Follows joint waypoints with command_joints: advances when every joint is
-// within pass_tol of the waypoint (final_tol for the last one); fails when the
-// arm makes no progress for stall_s.
+// Follows joint waypoints with command_joints. A reference point moves along
+// the waypoint polyline (joint space) with a trapezoidal speed profile
+// (accel_rad_s2, speed_rad_s, both on the largest joint) and is commanded
+// every tick: smooth starts and stops keep the arm's reaction on the rig
+// small, so that pivot friction holds the rig where it was centred. Arrived
+// when the reference is at the end and every joint within final_tol of it;
+// stalled when the arm lags the reference by more than lag_tol for stall_s.
 class WaypointFollower {
  public:
   void start(std::vector<Eigen::VectorXd> waypoints, double speed_rad_s, double pass_tol_rad,
-             double final_tol_rad, double stall_s, double now_s);
+             double final_tol_rad, double stall_s, double now_s, double accel_rad_s2 = 0.6);
   enum class State { kMoving, kArrived, kStalled };
   State step(world::Robot& robot, double now_s);
   std::size_t index() const { return index_; }
@@ -47,11 +51,12 @@ class WaypointFollower {
   double error_rad() const { return error_; }
 
  private:
-  std::vector<Eigen::VectorXd> waypoints_;
+  std::vector<Eigen::VectorXd> waypoints_;  // waypoints_[0]: where the arm was
+  std::vector<double> arc_;                 // cumulative max-norm length at each waypoint
   std::size_t index_ = 0;
-  double speed_ = 0.5, pass_tol_ = 0.03, final_tol_ = 0.01, stall_s_ = 3;
-  double best_error_ = 1e9, best_at_s_ = 0, error_ = 0;
-  bool commanded_ = false;
+  double speed_ = 0.5, accel_ = 0.6, lag_tol_ = 0.03, final_tol_ = 0.01, stall_s_ = 3;
+  double s_ = 0, v_ = 0, last_s_time_ = -1;
+  double lag_since_s_ = -1, error_ = 0;
 };
 
 }  // namespace dock6d::skills::nodes
