@@ -161,8 +161,8 @@ class Parallel final : public Node {
 
 // Named states, each a subtree; when a state's subtree finishes, its outcome
 // (the failure code, else "failure"; or "success") picks the next state or
-// a terminal SUCCESS/FAILURE. An outcome without a transition ends the
-// machine with that outcome.
+// a terminal SUCCESS/FAILURE; the next state starts at the next tick. An
+// outcome without a transition ends the machine with that outcome.
 class StateMachine final : public Node {
  public:
   explicit StateMachine(NodeArgs& a)
@@ -182,34 +182,33 @@ class StateMachine final : public Node {
       current_ = initial_;
       taken_ = 0;
     }
-    for (;;) {
-      Node& state = *children_[current_];
-      const Status s = state.tick();
-      if (s == Status::kRunning) return s;
-      const auto& t = transitions_[current_];
-      auto it = t.end();
-      if (s == Status::kFailure) {
-        it = t.find(state.failure().code);
-        if (it == t.end()) it = t.find("failure");
-      } else {
-        it = t.find("success");
-      }
-      if (it == t.end() || it->second == "SUCCESS" || it->second == "FAILURE") {
-        const std::string target = it == t.end() ? "" : it->second;
-        FailureReason reason = state.failure();
-        state.halt();
-        if (target == "SUCCESS" || (target.empty() && s == Status::kSuccess)) return Status::kSuccess;
-        if (s == Status::kFailure) return fail(reason);
-        return fail("state_machine_failure",
-                    fmt::format("state '{}' succeeded and maps to FAILURE", names_[current_]));
-      }
-      state.halt();
-      if (++taken_ > max_transitions_)
-        return fail(codes::kStateMachineLimit,
-                    fmt::format("more than {} transitions (last into '{}')", max_transitions_,
-                                it->second));
-      current_ = index_of(it->second);
+    Node& state = *children_[current_];
+    const Status s = state.tick();
+    if (s == Status::kRunning) return s;
+    const auto& t = transitions_[current_];
+    auto it = t.end();
+    if (s == Status::kFailure) {
+      it = t.find(state.failure().code);
+      if (it == t.end()) it = t.find("failure");
+    } else {
+      it = t.find("success");
     }
+    if (it == t.end() || it->second == "SUCCESS" || it->second == "FAILURE") {
+      const std::string target = it == t.end() ? "" : it->second;
+      FailureReason reason = state.failure();
+      state.halt();
+      if (target == "SUCCESS" || (target.empty() && s == Status::kSuccess)) return Status::kSuccess;
+      if (s == Status::kFailure) return fail(reason);
+      return fail("state_machine_failure",
+                  fmt::format("state '{}' succeeded and maps to FAILURE", names_[current_]));
+    }
+    state.halt();
+    if (++taken_ > max_transitions_)
+      return fail(codes::kStateMachineLimit,
+                  fmt::format("more than {} transitions (last into '{}')", max_transitions_, it->second));
+    // The next state starts at the next tick: one state tick per tick.
+    current_ = index_of(it->second);
+    return Status::kRunning;
   }
   void on_halt() override { halt_children(); }
 

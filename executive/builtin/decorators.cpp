@@ -7,7 +7,9 @@
 namespace dock6d::exec {
 namespace {
 
-// Re-runs the child after a FAILURE, up to `attempts` runs in all (in the same tick).
+// Re-runs the child after a FAILURE (from the next tick), up to `attempts` runs in all.
+// Like every node here it ticks its child at most once per tick, so a
+// tick's work is bounded by the size of the tree, however decorators nest.
 class Retry final : public Node {
  public:
   explicit Retry(NodeArgs& a) : Node(a), attempts_(a.literal<int>("attempts")) {}
@@ -15,20 +17,19 @@ class Retry final : public Node {
  private:
   Status on_tick() override {
     Node& c = *children_[0];
-    for (;;) {
-      const Status s = c.tick();
-      if (s == Status::kRunning) return s;
-      if (s == Status::kSuccess) {
-        reset();
-        return s;
-      }
-      if (++failed_ >= attempts_) {
-        FailureReason r = c.failure();
-        reset();
-        return fail(r);
-      }
-      c.halt();
+    const Status s = c.tick();
+    if (s == Status::kRunning) return s;
+    if (s == Status::kSuccess) {
+      reset();
+      return s;
     }
+    if (++failed_ >= attempts_) {
+      FailureReason r = c.failure();
+      reset();
+      return fail(r);
+    }
+    c.halt();
+    return Status::kRunning;
   }
   void on_halt() override { reset(); }
   void reset() {
@@ -39,7 +40,7 @@ class Retry final : public Node {
   int failed_ = 0;
 };
 
-// Runs the child `times` times in a row (in the same tick when it finishes at once).
+// Runs the child `times` times in a row (the next run from the next tick).
 class Repeat final : public Node {
  public:
   explicit Repeat(NodeArgs& a) : Node(a), times_(a.literal<int>("times")) {}
@@ -47,20 +48,19 @@ class Repeat final : public Node {
  private:
   Status on_tick() override {
     Node& c = *children_[0];
-    for (;;) {
-      const Status s = c.tick();
-      if (s == Status::kRunning) return s;
-      if (s == Status::kFailure) {
-        FailureReason r = c.failure();
-        reset();
-        return fail(r);
-      }
-      if (++done_ >= times_) {
-        reset();
-        return s;
-      }
-      c.halt();
+    const Status s = c.tick();
+    if (s == Status::kRunning) return s;
+    if (s == Status::kFailure) {
+      FailureReason r = c.failure();
+      reset();
+      return fail(r);
     }
+    if (++done_ >= times_) {
+      reset();
+      return s;
+    }
+    c.halt();
+    return Status::kRunning;
   }
   void on_halt() override { reset(); }
   void reset() {
@@ -126,7 +126,7 @@ class Mapper final : public Node {
 
 // Runs `child`; when it fails with a code that has a recovery subtree (or
 // any code, if there is a `failure` recovery), runs the recovery and then
-// the child again, at most `attempts` recoveries per run. Fails with the
+// the child again (each from the next tick), at most `attempts` recoveries per run. Fails with the
 // last reason when recoveries run out, a recovery fails or none applies.
 class Recover final : public Node {
  public:
@@ -143,32 +143,33 @@ class Recover final : public Node {
     }
     return any;
   }
+  // One child tick per tick: a switch between the child and a recovery
+  // returns RUNNING and the next tick goes on.
   Status on_tick() override {
-    for (;;) {
-      Node& n = *children_[phase_];
-      const Status s = n.tick();
-      if (s == Status::kRunning) return s;
-      if (phase_ == kMain) {
-        if (s == Status::kSuccess) return reset(), s;
-        const std::size_t r = recovery_for(n.failure().code);
-        if (r == kMain || used_ >= attempts_) {
-          FailureReason reason = n.failure();
-          reset();
-          return fail(reason);
-        }
-        n.halt();
-        ++used_;
-        phase_ = r;
-      } else {
-        if (s == Status::kFailure) {
-          FailureReason reason = n.failure();
-          reset();
-          return fail(reason);
-        }
-        n.halt();
-        phase_ = kMain;
+    Node& n = *children_[phase_];
+    const Status s = n.tick();
+    if (s == Status::kRunning) return s;
+    if (phase_ == kMain) {
+      if (s == Status::kSuccess) return reset(), s;
+      const std::size_t r = recovery_for(n.failure().code);
+      if (r == kMain || used_ >= attempts_) {
+        FailureReason reason = n.failure();
+        reset();
+        return fail(reason);
       }
+      n.halt();
+      ++used_;
+      phase_ = r;
+      return Status::kRunning;
     }
+    if (s == Status::kFailure) {
+      FailureReason reason = n.failure();
+      reset();
+      return fail(reason);
+    }
+    n.halt();
+    phase_ = kMain;
+    return Status::kRunning;
   }
   void on_halt() override { reset(); }
   void reset() {
@@ -203,11 +204,11 @@ class Subtree final : public Node {
 }  // namespace
 
 void register_decorator_nodes(Registry& r) {
-  r.add(NodeType("retry", NodeKind::kDecorator, "Re-runs the child after a FAILURE")
+  r.add(NodeType("retry", NodeKind::kDecorator, "Re-runs the child (from the next tick) after a FAILURE")
             .input<int>("attempts", 3, "runs in all before failing with the last reason")
             .at_least(1)
             .make<Retry>());
-  r.add(NodeType("repeat", NodeKind::kDecorator, "Runs the child several times; fails at once on FAILURE")
+  r.add(NodeType("repeat", NodeKind::kDecorator, "Runs the child several times (one run after the other, from the next tick); fails at once on FAILURE")
             .input<int>("times", "successful runs needed")
             .at_least(1)
             .make<Repeat>());

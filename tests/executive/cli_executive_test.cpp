@@ -103,7 +103,7 @@ TEST(RunCommand, RunsTheDemoAndWritesItsResults) {
   EXPECT_EQ(summary["status"], "success");
   EXPECT_EQ(summary["failure_reason"], "");
   EXPECT_EQ(summary["seed"], 7);
-  EXPECT_DOUBLE_EQ(summary["sim_time_s"].get<double>(), 3.3);
+  EXPECT_DOUBLE_EQ(summary["sim_time_s"].get<double>(), 3.8);
   EXPECT_TRUE(summary["wall_time_s"].is_number());
   const std::string trace = read(out / "trace.jsonl");
   EXPECT_EQ(trace.rfind(R"({"t":0,"node":"/sequence/log[0]","status":"SUCCESS"})", 0), 0u) << trace;

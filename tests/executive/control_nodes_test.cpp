@@ -145,11 +145,11 @@ TEST(StateMachine, FollowsTransitionsOnSuccessAndFailureCodes) {
   h->script_path("act", "/state_machine/latch[dock]", "FAILURE dock_miss, SUCCESS");
   const RunResult r = h->run_text(mission(kMachine));
   EXPECT_EQ(r.status, Status::kSuccess);
-  // search fails (target_lost -> search), runs, succeeds -> dock misses -> search
-  // (continues its script: SUCCESS) -> dock succeeds -> SUCCESS.
+  // search fails (target_lost -> search, from the next tick), runs, succeeds ->
+  // dock misses -> search (continues its script: SUCCESS) -> dock succeeds.
   EXPECT_EQ(h->trace().lines(),
-            (Lines{"/state_machine/look[search] FAILURE target_lost",
-                   "/state_machine/look[search] RUNNING", "/state_machine RUNNING",
+            (Lines{"/state_machine/look[search] FAILURE target_lost", "/state_machine RUNNING",
+                   "/state_machine/look[search] RUNNING",
                    "/state_machine/look[search] SUCCESS",
                    "/state_machine/latch[dock] FAILURE dock_miss",
                    "/state_machine/look[search] SUCCESS", "/state_machine/latch[dock] SUCCESS",

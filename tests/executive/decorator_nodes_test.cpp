@@ -20,7 +20,7 @@ TEST(Retry, ReRunsAfterFailureUntilSuccess) {
   const RunResult r = h->run_text(mission("  retry: {attempts: 3, child: {act: {}}}\n"));
   EXPECT_EQ(r.status, Status::kSuccess);
   EXPECT_EQ(h->stats("act").starts, 3);
-  EXPECT_EQ(r.ticks, 2);  // a failure is retried in the same tick
+  EXPECT_EQ(r.ticks, 4);  // a failure is retried from the next tick
 }
 
 TEST(Retry, FailsWithTheLastReasonWhenAttemptsRunOut) {
@@ -106,8 +106,8 @@ TEST(Recover, RunsTheMatchingRecoveryThenTheChildAgain) {
   const RunResult r = h->run_text(mission(kRecover));
   EXPECT_EQ(r.status, Status::kSuccess);
   EXPECT_EQ(h->trace().lines(),
-            (Lines{"/recover/dock FAILURE target_lost", "/recover/research[target_lost] RUNNING",
-                   "/recover RUNNING", "/recover/research[target_lost] SUCCESS",
+            (Lines{"/recover/dock FAILURE target_lost", "/recover RUNNING",
+                   "/recover/research[target_lost] RUNNING", "/recover/research[target_lost] SUCCESS",
                    "/recover/dock RUNNING", "/recover/dock SUCCESS", "/recover SUCCESS"}));
   EXPECT_EQ(h->stats("/recover/back_off[failure]").ticks, 0);
 }
@@ -160,6 +160,24 @@ TEST(Recover, HaltingHaltsTheRunningRecovery) {
   EXPECT_EQ(r.reason.code, "timeout");
   EXPECT_EQ(h->stats("/timeout/recover/research[target_lost]").halts, 1);
   EXPECT_EQ(h->stats("/timeout/recover/dock").halts, 0);
+}
+
+TEST(Nesting, ATickTicksEachNodeAtMostOnceHoweverDecoratorsNest) {
+  // 40 nested retries of 1000 attempts around a failing leaf: if retries
+  // re-ran children within the tick this would be 1000^40 leaf ticks.
+  std::string text = "mission: t\nmax_time_s: 1\ntick_period_s: 0.5\ntree:\n";
+  std::string indent = "  ";
+  for (int i = 0; i < 40; ++i) {
+    text += indent + "retry:\n" + indent + "  attempts: 1000\n" + indent + "  child:\n";
+    indent += "    ";
+  }
+  text += indent + "act: {}\n";
+  auto h = make_harness();
+  h->script("act", "FAILURE x");
+  const RunResult r = h->run_text(text);
+  EXPECT_EQ(r.reason.code, "mission_timeout");
+  EXPECT_EQ(r.ticks, 3);
+  EXPECT_EQ(h->stats("act").ticks, 3);
 }
 
 class SubtreeTest : public ::testing::Test {
