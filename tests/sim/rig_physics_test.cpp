@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <opencv2/core.hpp>
 
 #include "world/sim/sim_world.hpp"
@@ -89,6 +90,10 @@ TEST(RigPhysics, FrictionStopsTheRigAndRowingMovesIt) {
   ramp_wheel(*w, 20, 10, 0.2);
   w->wait(4.0);
   const double slip = w->truth().rig_angle_rad - a_jump2;
+  std::cout << "[ measured ] 10 rad/s jump moves the rig " << gain / kDeg
+            << " deg; gentle 4 s ramp back moves it " << (a_gentle - after_jump.rig_angle_rad) / kDeg
+            << " deg; fast 0.2 s ramp back slips it " << slip / kDeg << " deg ("
+            << 100 * slip / std::abs(gain) << " % of the gain)\n";
   EXPECT_GT(slip, 0.5 * std::abs(gain)) << "back-slip of a fast ramp";
   EXPECT_LT(slip, 1.1 * std::abs(gain));
 }
