@@ -135,6 +135,17 @@ TEST_F(Docking, LatchInsideTheEnvelopeLiftAndAggregate) {
   EXPECT_NEAR(world->true_joint_positions()[7], roll_before + 0.5, 5e-3);
   EXPECT_TRUE(world->truth().docked);
   EXPECT_FALSE(world->aggregate_latched_module(&why));
+  // The end dock is now the target's free dock, where the grown chain's
+  // kinematics put it (up to the latch's residual misalignment).
+  const auto ta = world->truth();
+  const auto& o = world->options();
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.linear() = Eigen::AngleAxisd(ta.rig_angle_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  base = base * Eigen::Translation3d(o.bar.half_length_m, 0, o.pivot.height_m);
+  const Eigen::Isometry3d fk =
+      base * kinematics::ChainKinematics(world->chain()).end_dock(world->true_joint_positions());
+  EXPECT_LT((fk.translation() - ta.end_dock_in_table.translation()).norm(), 0.008);
+  EXPECT_LT(Eigen::AngleAxisd(fk.linear().transpose() * ta.end_dock_in_table.linear()).angle(), 5 * kDeg);
 }
 
 TEST_F(Docking, UnlatchReleasesTheTarget) {

@@ -121,11 +121,11 @@ SceneRenderer::SceneRenderer(int tag_id) {
 }
 
 void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_in_table,
-                           const PinholeModel& k, cv::Mat& image) const {
+                           const PinholeModel& k, cv::Mat& image, double near_m) const {
   image.setTo(kBackground);
   const Eigen::Isometry3d cam_from_table = camera_in_table.inverse();
   const Eigen::Vector3d cam_pos = camera_in_table.translation();
-  const double near = 0.005;
+  const double near = near_m;
   std::vector<Poly> polys;
   polys.reserve(scene.boxes.size() * 3 + 8);
 
@@ -307,18 +307,18 @@ CameraSensor::CameraSensor(const CameraOptions& camera, const NoiseProfile& nois
 
 cv::Mat CameraSensor::render_ideal(const Scene& scene) const {
   cv::Mat img(camera_.height_px, camera_.width_px, CV_8UC3);
-  renderer_.render(scene, scene.camera_in_table, k_, img);
+  renderer_.render(scene, scene.camera_in_table, k_, img, camera_.near_m);
   return img;
 }
 
 cv::Mat CameraSensor::capture(const Scene& scene, double gain) {
   cv::Mat img;
   if (distorted_) {
-    renderer_.render(scene, scene.camera_in_table, canvas_k_, canvas_);
+    renderer_.render(scene, scene.camera_in_table, canvas_k_, canvas_, camera_.near_m);
     cv::remap(canvas_, img, map1_, map2_, cv::INTER_LINEAR);
   } else {
     img.create(camera_.height_px, camera_.width_px, CV_8UC3);
-    renderer_.render(scene, scene.camera_in_table, k_, img);
+    renderer_.render(scene, scene.camera_in_table, k_, img, camera_.near_m);
   }
   if (gain != 1.0) img.convertTo(img, -1, gain);
   if (noise_.blur_sigma_px > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), noise_.blur_sigma_px);

@@ -30,7 +30,7 @@ class SceneRenderer {
   // `image` must be CV_8UC3 of the wanted size; (cx, cy) may be shifted for
   // a canvas larger than the sensor.
   void render(const Scene& scene, const Eigen::Isometry3d& camera_in_table,
-              const PinholeModel& k, cv::Mat& image) const;
+              const PinholeModel& k, cv::Mat& image, double near_m = 0.005) const;
   int tag_texture_cells() const { return cells_; }
 
  private:

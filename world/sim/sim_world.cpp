@@ -585,10 +585,18 @@ struct SimWorld::Impl {
   Iso link_pose(const LinkRef& l) const {
     return body_pose(bodies[static_cast<std::size_t>(l.body)]) * l.link_in_body;
   }
-  Iso end_dock() const {
+  // The arm's own end dock (where the camera is mounted and the latch is).
+  Iso arm_end_dock() const {
     return link_pose(arm_links[static_cast<std::size_t>(end_link)]) * opt.arm.chain.modules.back().dock_b;
   }
-  Iso camera_pose() const { return end_dock() * opt.arm.chain.camera_in_end_dock; }
+  // The end dock of the chain as it is now: after aggregation the target
+  // module's free dock B.
+  Iso end_dock() const {
+    if (aggregated) return link_pose(target_links.back()) * opt.target_module.module.dock_b;
+    return arm_end_dock();
+  }
+  // The camera stays physically on the arm's original end module.
+  Iso camera_pose() const { return arm_end_dock() * opt.arm.chain.camera_in_end_dock; }
   Iso target_dock() const { return link_pose(target_links[0]); }
 
   double friction_at(double angle, double base) const {
@@ -768,7 +776,7 @@ struct SimWorld::Impl {
 
   // The dock envelope test: "" when inside, otherwise why not.
   std::string envelope_violation(double* turn) const {
-    const Iso rel = end_dock().inverse() * target_dock();
+    const Iso rel = arm_end_dock().inverse() * target_dock();
     const Vec3 p = rel.translation();
     const auto& E = opt.dock;
     const double lateral = std::hypot(p.x(), p.y());
