@@ -20,8 +20,8 @@
 #include "tools/lib/faults.hpp"
 #include "tools/lib/results.hpp"
 #include "tools/lib/scenario.hpp"
-#include "tools/lib/video.hpp"
 #include "world/sim/sim_world.hpp"
+#include "world/sim/video_recorder.hpp"
 
 namespace dock6d::tools {
 namespace {
@@ -223,12 +223,12 @@ int run_robot_mission(const MissionRunOptions& o) {
 
   std::unique_ptr<exec::JsonlTraceFile> trace;
   TelemetryWriter telemetry;
-  std::unique_ptr<RunVideo> video;
+  std::unique_ptr<world::sim::VideoRecorder> video;
   if (write) {
     trace = std::make_unique<exec::JsonlTraceFile>((fs::path(o.out) / "trace.jsonl").string());
     tree.context().add_sink(trace.get());
     telemetry.open((fs::path(o.out) / "telemetry.csv").string(), world->chain().dof() + 6);
-    if (o.video) video = std::make_unique<RunVideo>((fs::path(o.out) / "video.mp4").string(), *world);
+    if (o.video) video = std::make_unique<world::sim::VideoRecorder>((fs::path(o.out) / "video.mp4").string(), *world);
   }
   if (o.quiet) tree.context().set_log([](std::string_view, const exec::Node&, std::string_view) {});
 
@@ -255,7 +255,7 @@ int run_robot_mission(const MissionRunOptions& o) {
       telemetry.row(t.time_s, t.rig_angle_rad, t.wheel_speed_rad_s, world->true_joint_positions(),
                     context.last_blob_error_px);
     }
-    if (video) video->maybe_add_frame();
+    if (video) video->capture(*world);
   };
   try {
     while (true) {
