@@ -814,6 +814,7 @@ struct SimWorld::Impl {
       if (latch_joint) {
         dJointDestroy(latch_joint);
         latch_joint = nullptr;
+        dBodySetAutoDisableFlag(bodies[static_cast<std::size_t>(target_links[0].body)], 1);
       }
       dock_message.clear();
       return;
@@ -831,9 +832,12 @@ struct SimWorld::Impl {
       dock_message = "latch failed: the docks are not in contact";
       return;
     }
+    dBodyID target = bodies[static_cast<std::size_t>(target_links[0].body)];
+    dBodyEnable(target);
+    dBodySetAutoDisableFlag(target, 0);  // held by the arm: never asleep
     latch_joint = dJointCreateFixed(world.get(), nullptr);
     dJointAttach(latch_joint, bodies[static_cast<std::size_t>(arm_links[static_cast<std::size_t>(end_link)].body)],
-                 bodies[static_cast<std::size_t>(target_links[0].body)]);
+                 target);
     dJointSetFixed(latch_joint);
     dock_message.clear();
   }
