@@ -1,6 +1,8 @@
 // The AprilTag detector (see tag_detector.hpp).
 #include "skills/vision/tag_detector.hpp"
 
+#include "skills/vision/tag_refinement.hpp"
+
 #include <apriltag/apriltag.h>
 #include <apriltag/apriltag_pose.h>
 #include <apriltag/tag36h11.h>
@@ -106,6 +108,10 @@ TagDetector::TagDetector(TagDetectorOptions options, world::CameraIntrinsics int
     if (k.distortion[i] != 0) has_distortion_ = true;
   }
 
+  if (has_distortion_ && options_.refine_photometric)
+    cv::initUndistortRectifyMap(camera_matrix_, distortion_, cv::noArray(), camera_matrix_,
+                                cv::Size(k.width_px, k.height_px), CV_32FC1, undistort_x_, undistort_y_);
+
   family_.reset(tag36h11_create());
   detector_.reset(apriltag_detector_create());
   if (!family_ || !detector_) throw std::runtime_error("TagDetector: apriltag allocation failed");
@@ -187,6 +193,44 @@ std::vector<TagDetector::Raw> TagDetector::run(const cv::Mat& image) {
       continue;
     }
 
+    double edge_px = 0;
+    for (int c = 0; c < 4; ++c) edge_px = std::max(edge_px, cv::norm(ideal[c] - ideal[(c + 1) % 4]));
+    if (options_.refine_photometric && edge_px >= options_.photometric_min_edge_px) {
+      std::array<cv::Point2d, 4> start;
+      for (int c = 0; c < 4; ++c) start[c] = ideal[c];
+      const cv::Rect box = cv::boundingRect(std::vector<cv::Point2f>(ideal.begin(), ideal.end()));
+      const int margin = 3 + box.width / 6;
+      const cv::Rect roi = (box + cv::Point(-margin, -margin) + cv::Size(2 * margin, 2 * margin)) &
+                           cv::Rect(0, 0, grey_.cols, grey_.rows);
+      if (roi.width > 8 && roi.height > 8) {
+        cv::Mat patch;
+        if (has_distortion_ && undistort_x_.size() == grey_.size()) {
+          cv::remap(grey_, patch, undistort_x_(roi), undistort_y_(roi), cv::INTER_LINEAR);
+        } else {
+          patch = grey_(roi);
+        }
+        const PhotometricRefinement ref =
+            refine_tag_corners(patch, cv::Point2d(roi.x, roi.y), texture(det->id), start);
+        if (ref.ok) {
+          t.photometric_refined = true;
+          for (int c = 0; c < 4; ++c) ideal[c] = ref.corners[c];
+          if (has_distortion_) {
+            std::vector<cv::Point3d> rays(4);
+            for (int c = 0; c < 4; ++c)
+              rays[c] = cv::Point3d((ideal[c].x - intrinsics_.cx) / intrinsics_.fx,
+                                    (ideal[c].y - intrinsics_.cy) / intrinsics_.fy, 1);
+            cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), camera_matrix_, distortion_, seen);
+          } else {
+            seen = ideal;
+          }
+          for (int c = 0; c < 4; ++c) {
+            t.corners_px[c] = seen[c];
+            t.undistorted_corners_px[c] = ideal[c];
+          }
+        }
+      }
+    }
+
     // A copy of the detection whose corners and homography are the ideal
     // pinhole ones in OpenCV's convention, matching cx, cy.
     std::array<cv::Point2f, 4> dst;
@@ -263,6 +307,20 @@ std::vector<TagDetector::Raw> TagDetector::run(const cv::Mat& image) {
     out.push_back(std::move(r));
   }
   return out;
+}
+
+const cv::Mat& TagDetector::texture(int id) {
+  for (const auto& [known, cells] : textures_)
+    if (known == id) return cells;
+  image_u8_t* raw = apriltag_to_image(family_.get(), id);
+  cv::Mat cells(raw->height, raw->width, CV_8UC1);
+  for (int y = 0; y < raw->height; ++y)
+    for (int x = 0; x < raw->width; ++x) cells.at<uchar>(y, x) = raw->buf[y * raw->stride + x];
+  // image_u8_destroy is in libapriltag-utils: it is free(buf), free(image).
+  std::free(raw->buf);
+  std::free(raw);
+  textures_.emplace_back(id, cells);
+  return textures_.back().second;
 }
 
 std::vector<TagDetection> TagDetector::detect_all(const cv::Mat& image) {

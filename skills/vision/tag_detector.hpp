@@ -74,6 +74,14 @@ struct TagDetectorOptions {
   int max_hamming = 1;         // reject detections with more corrected bits (0..2)
   double min_decision_margin = 20;  // reject weaker decodes (library's margin, grey levels)
   int pose_iterations = 50;    // orthogonal-iteration steps (what estimate_tag_pose uses)
+  // Refine the corners by aligning the tag's whole texture to the image
+  // (skills/vision/tag_refinement.hpp) before the pose: several times more
+  // precise corners, mainly helps the rotation of tags facing the camera.
+  bool refine_photometric = true;
+  // ... only for tags at least this long an edge in the image: below ~30 px
+  // (beyond ~0.65 m for a 40 mm tag) it was measured to help little and
+  // sometimes to converge worse than the library's corners.
+  double photometric_min_edge_px = 30;
 
   // True when the options make sense; otherwise false with the reason.
   bool IsValid(std::string* error) const;
@@ -107,6 +115,7 @@ struct TagDetection {
   // lies on the table, dock up) or several frames can pick the right one.
   std::optional<Eigen::Isometry3d> alternative_tag_in_camera;
   double alternative_reprojection_error_px = 0;
+  bool photometric_refined = false;  // the corners come from the photometric refinement
 };
 
 // Of the detection's pose and its alternative (if any), the one whose tag z
@@ -150,11 +159,14 @@ class TagDetector {
   };
   struct Raw;  // one raw detection and why it was rejected, if it was
   std::vector<Raw> run(const cv::Mat& image);
+  const cv::Mat& texture(int id);  // the tag's cells, cached
 
   TagDetectorOptions options_;
   world::CameraIntrinsics intrinsics_;
   cv::Mat camera_matrix_, distortion_;
   bool has_distortion_ = false;
+  cv::Mat undistort_x_, undistort_y_;       // ideal pixel -> distorted pixel (photometric refinement)
+  std::vector<std::pair<int, cv::Mat>> textures_;  // tag id -> its cells (photometric refinement)
   std::unique_ptr<apriltag_family, FamilyDeleter> family_;
   std::unique_ptr<apriltag_detector, DetectorDeleter> detector_;
   cv::Mat grey_;

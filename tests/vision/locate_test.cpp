@@ -153,6 +153,9 @@ TEST(RobustMean, AveragingDetectionsReducesNoise) {
   vision::TagDetectorOptions o;
   o.tag_size_m = 0.04;
   o.expected_tag_id = 0;
+  // The library's corners, whose error is mostly noise; the photometric
+  // refinement leaves so little noise that the mean has little to remove.
+  o.refine_photometric = false;
   vision::TagDetector detector(o, k);
   const Pose truth = test_vision::tag_pose(0.45, 25 * kDeg, -10 * kDeg, 0.4, 0.02, 0.01);
   std::vector<Pose> poses;

@@ -50,6 +50,7 @@ TEST_F(TagDetectorTest, CornersFollowOpenCvConventionAfterCorrection) {
     TagDetectorOptions o = options();
     o.quad_decimate = c.decimate;
     o.refine_edges = c.refine;
+    o.refine_photometric = false;  // the library's own corners
     TagDetector det(o, k_);
     cv::RNG rng(5);
     double sx = 0, sy = 0, sq = 0;
@@ -80,6 +81,59 @@ TEST_F(TagDetectorTest, CornersFollowOpenCvConventionAfterCorrection) {
   // Without the correction the bias is half a pixel: the test above would
   // fail if the detector forgot it.
   EXPECT_DOUBLE_EQ(detector_corner_offset_px(options()), 0.5);
+}
+
+// The photometric refinement (default on) on the same kind of poses: no
+// bias and several times smaller corner errors than the library's corners.
+TEST_F(TagDetectorTest, PhotometricRefinementSharpensCorners) {
+  TagDetectorOptions plain_options = options();
+  plain_options.refine_photometric = false;
+  TagDetector refined(options(), k_), plain(plain_options, k_);
+  cv::RNG rng(9);
+  double sq_refined = 0, sq_plain = 0, bias_x = 0, bias_y = 0;
+  int n = 0;
+  for (int i = 0; i < 20; ++i) {
+    const double d = rng.uniform(0.15, 0.6);
+    const auto T = tag_pose(d, rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-3.1, 3.1),
+                            rng.uniform(-0.1, 0.1) * d, rng.uniform(-0.1, 0.1) * d);
+    test_vision::SceneOptions so;
+    so.noise_sigma = 3;
+    so.noise_seed = unsigned(i + 1);
+    const cv::Mat img = renderer_.render(k_, {{3, kTag, T}}, {}, so);
+    const auto a = refined.detect(img);
+    const auto b = plain.detect(img);
+    ASSERT_TRUE(a && b) << i;
+    EXPECT_TRUE(a->photometric_refined) << i;
+    EXPECT_FALSE(b->photometric_refined);
+    const auto truth = test_vision::true_corners(k_, kTag, T);
+    for (int j = 0; j < 4; ++j) {
+      const cv::Point2d ea = a->corners_px[j] - truth[j], eb = b->corners_px[j] - truth[j];
+      sq_refined += ea.dot(ea);
+      sq_plain += eb.dot(eb);
+      bias_x += ea.x;
+      bias_y += ea.y;
+      ++n;
+    }
+  }
+  const double rms_refined = std::sqrt(sq_refined / n), rms_plain = std::sqrt(sq_plain / n);
+  std::printf("noise 3, 0.15-0.6 m: corner RMS %.3f px refined vs %.3f px library (bias %+.3f %+.3f)\n",
+              rms_refined, rms_plain, bias_x / n, bias_y / n);
+  EXPECT_LT(rms_refined, 0.5 * rms_plain);
+  EXPECT_LT(std::abs(bias_x / n), 0.02);
+  EXPECT_LT(std::abs(bias_y / n), 0.02);
+}
+
+// A tag whose white margin is cut by the frame: samples outside are skipped
+// (or the refinement gives up and keeps the library's corners); either way
+// the corners stay right.
+TEST_F(TagDetectorTest, PhotometricRefinementSafeAtTheFrameEdge) {
+  TagDetector det(options(), k_);
+  // Near the left edge: part of the white margin is cut off.
+  const auto T = tag_pose(0.2, 0, 0, 0, -0.1055, 0);  // black border 3 px from the edge
+  const auto tag = det.detect(renderer_.render(k_, {{3, kTag, T}}, {}));
+  if (!tag) GTEST_SKIP() << "not detected this close to the edge";
+  const auto truth = test_vision::true_corners(k_, kTag, T);
+  for (int j = 0; j < 4; ++j) EXPECT_LT(cv::norm(tag->corners_px[j] - truth[j]), 0.5) << j;
 }
 
 TEST_F(TagDetectorTest, FrameConventionUprightTagFacingCameraIsIdentity) {
@@ -118,13 +172,14 @@ TEST_F(TagDetectorTest, PoseAccuracyOverWorkingRange) {
   // ambiguous (the two planar solutions swap): there, a flipped pose must
   // have the truth as its alternative; facing the camera, rotation is weakly
   // observable (frontal bound).
-  // Measured with the default options (quad_decimate 2, quad_sigma 0.8),
-  // noise-free: worst cases rounded up. Beyond 0.6 m the tag is under 35 px
-  // and the decimated quad search misses some (15/24 found at 0.8 m, 10/24
-  // at 1.0 m; quad_decimate 1 finds them all at ~2x the cost, see
-  // docs/performance.md), and the corners of those found are poorer.
-  const Band bands[] = {{0.15, 1.0, 1.0, 1.0, 24},  {0.25, 1.0, 1.0, 3.0, 24},
-                        {0.40, 2.0, 1.5, 3.0, 24},  {0.60, 6.0, 3.0, 8.0, 24},
+  // Measured with the default options (quad_decimate 2, quad_sigma 0.8,
+  // photometric refinement for tags of 30 px and more), noise-free: worst
+  // cases rounded up. Beyond 0.6 m the tag is under 35 px and the decimated
+  // quad search misses some (15/24 found at 0.8 m, 10/24 at 1.0 m;
+  // quad_decimate 1 finds them all at ~2x the cost, see docs/performance.md),
+  // and the corners of those found are poorer (no refinement there).
+  const Band bands[] = {{0.15, 0.2, 0.3, 0.5, 24},  {0.25, 0.3, 0.2, 0.5, 24},
+                        {0.40, 1.0, 0.3, 1.0, 24},  {0.60, 4.0, 0.5, 2.0, 24},
                         {0.80, 35.0, 15, 15.0, 12}, {1.00, 40.0, 10.0, 15.0, 8}};
   std::printf("distance  detected  trans max/mean (mm)  rot tilted max  rot frontal max (deg)\n");
   for (const Band& b : bands) {
@@ -175,6 +230,7 @@ TEST_F(TagDetectorTest, NormalPriorResolvesTheFlip) {
   TagDetectorOptions o = options();
   o.quad_decimate = 1;
   o.quad_sigma = 0;
+  o.refine_photometric = false;  // (the refinement avoids this flip)
   TagDetector det(o, k_);
   const auto T = tag_pose(1.0, 0, 20 * kDeg, 0, 0.02, -0.03);
   const auto tag = det.detect(renderer_.render(k_, {{3, kTag, T}}, {}));
