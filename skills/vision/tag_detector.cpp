@@ -152,7 +152,13 @@ std::vector<TagDetector::Raw> TagDetector::run(const cv::Mat& image) {
   } else {
     throw std::invalid_argument("TagDetector: expected a CV_8UC1 or CV_8UC3 image");
   }
-  image_u8_t im{grey_.cols, grey_.rows, static_cast<int32_t>(grey_.step[0]), grey_.data};
+  // The library blurs the image in place when it does not decimate it:
+  // hand it a copy then, so the refinement below sees the frame as it was.
+  cv::Mat& for_library = (options_.quad_sigma != 0 && options_.quad_decimate <= 1)
+                             ? (grey_.copyTo(library_grey_), library_grey_)
+                             : grey_;
+  image_u8_t im{for_library.cols, for_library.rows, static_cast<int32_t>(for_library.step[0]),
+                for_library.data};
   Detections dets(apriltag_detector_detect(detector_.get(), &im));
 
   const double off = detector_corner_offset_px(options_);

@@ -169,7 +169,7 @@ class TagDetector {
   std::vector<std::pair<int, cv::Mat>> textures_;  // tag id -> its cells (photometric refinement)
   std::unique_ptr<apriltag_family, FamilyDeleter> family_;
   std::unique_ptr<apriltag_detector, DetectorDeleter> detector_;
-  cv::Mat grey_;
+  cv::Mat grey_, library_grey_;
 };
 
 }  // namespace dock6d::skills::vision
