@@ -99,5 +99,12 @@ TEST(DidYouMean, SuggestsOnlyCloseNames) {
   EXPECT_EQ(did_you_mean("xyz", {"search", "dock"}), "");
 }
 
+TEST(DidYouMean, AnAdjacentTranspositionIsOneEdit) {
+  // "wiat" is "wait" with two letters swapped; "lift" is two substitutions.
+  EXPECT_EQ(did_you_mean("wiat", {"lift", "wait"}), "wait");
+  EXPECT_EQ(did_you_mean("wiat", {"wait", "lift"}), "wait");
+  EXPECT_EQ(did_you_mean("sequnece", {"sequence", "search"}), "sequence");
+}
+
 }  // namespace
 }  // namespace dock6d::exec::test
