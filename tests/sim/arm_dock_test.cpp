@@ -196,6 +196,28 @@ TEST(Target, StaysUnderAGentlePushAndSlidesOrTopplesUnderAHardOne) {
   EXPECT_TRUE(w->truth().target_toppled);
 }
 
+TEST(Target, RestsOnWedgesOfAnyAngleAndYaw) {
+  // Regression: ODE's box-box test missed the face-on-face contact for most
+  // angles (round-off in the rotations), and the target fell through.
+  for (double angle : {12.0, 16.0, 20.0, 25.0}) {
+    for (double yaw : {0.0, 30.0}) {
+      WorldOptions opt = default_world();
+      opt.target.on_wedge = true;
+      opt.target.wedge_angle_deg = angle;
+      opt.target.position_m = {0.45, -0.1, 0.0};
+      opt.target.rpy_deg = {0, 0, yaw};
+      auto w = SimWorld::create(opt);
+      const double h0 = w->truth().target_height_m;
+      w->wait(0.5);
+      const auto t = w->truth();
+      EXPECT_NEAR(t.target_height_m, h0, 2e-4) << angle << " deg, yaw " << yaw;
+      EXPECT_TRUE(t.target_on_table) << angle << " deg, yaw " << yaw;
+      EXPECT_FALSE(t.target_toppled) << angle << " deg, yaw " << yaw;
+      EXPECT_NEAR(std::acos(t.target_dock_in_table.linear()(2, 2)) / kDeg, angle, 0.2);
+    }
+  }
+}
+
 TEST(Target, StandsOnAWedgeAndFallsOffWhenPushed) {
   WorldOptions opt = default_world();
   opt.target.on_wedge = true;

@@ -74,7 +74,9 @@ Iso body_pose(dBodyID b) {
 
 void to_ode(const Mat3& m, dMatrix3 r) {
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) r[i * 4 + j] = m(i, j);
+    // Round-off entries (cos of pi and the like) become exact zeros: ODE's
+    // box-box test is fragile with nearly parallel axes.
+    for (int j = 0; j < 3; ++j) r[i * 4 + j] = std::abs(m(i, j)) < 1e-12 ? 0.0 : m(i, j);
     r[i * 4 + 3] = 0;
   }
 }
@@ -635,7 +637,15 @@ struct SimWorld::Impl {
     else mu = std::sqrt(ma * mtab);
     const int max_c = opt.physics.max_contacts_per_pair;
     dContactGeom cg[32];
-    const int n = dCollide(a, b, max_c, cg, sizeof(dContactGeom));
+    int n = dCollide(a, b, max_c, cg, sizeof(dContactGeom));
+    dBodyID b1 = ba, b2 = bb;
+    if (n <= 0) {
+      // ODE's box-box test can miss a face-on-face contact in one argument
+      // order when the rotations carry round-off (1e-16) entries (a target
+      // resting on a wedge falls through it); the other order finds it.
+      n = dCollide(b, a, max_c, cg, sizeof(dContactGeom));
+      std::swap(b1, b2);
+    }
     if (n <= 0) return;
     const GeomInfo* arm = ia->kind == Kind::kArm ? ia : (ib->kind == Kind::kArm ? ib : nullptr);
     const GeomInfo* tgt = ia->kind == Kind::kTarget ? ia : (ib->kind == Kind::kTarget ? ib : nullptr);
@@ -655,7 +665,7 @@ struct SimWorld::Impl {
       c.surface.soft_cfm = opt.physics.contact_soft_cfm;
       c.geom = cg[i];
       dJointID j = dJointCreateContact(world.get(), contact_group.get(), &c);
-      dJointAttach(j, ba, bb);
+      dJointAttach(j, b1, b2);
     }
   }
 
