@@ -36,6 +36,11 @@
 // residual of AprilRobotics/apriltag issue #334: render test tags with area
 // sampling, as a real sensor integrates light.)
 //
+// Corner precision: by default the library's corners are then refined by
+// aligning the tag's whole texture to the frame (tag_refinement.hpp), for
+// tags of 30 px and more: ~0.02 px instead of ~0.08 px RMS, which mostly
+// helps the rotation of a tag facing the camera (docs/performance.md).
+//
 // A TagDetector owns its apriltag objects (RAII) and is not thread-safe: one
 // instance per thread. nthreads = 1 keeps results deterministic.
 #pragma once
