@@ -261,6 +261,22 @@ TEST(SimCamera, TheArmCameraSeesTheTargetTagWhereItIs) {
   EXPECT_GT(cv::countNonZero(mask), 100);
 }
 
+TEST(SimCamera, MarkerOnATiltedTargetIsDrawnOverItsFace) {
+  // Regression: decals were depth-sorted on their own, so on a target tilted
+  // by a wedge the marker sank behind the face it lies on.
+  WorldOptions opt = default_world();
+  opt.target.on_wedge = true;
+  opt.target.wedge_angle_deg = 25;
+  opt.target.position_m = {0.631, 0, 0};
+  opt.arm.initial_joints_deg = {89.3, 0, -89.3, -89.3, 0, 89.3};  // camera over the target
+  auto w = SimWorld::create(opt);
+  const cv::Mat img = w->render_camera_ideal();
+  cv::Mat hsv, mask;
+  cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
+  cv::inRange(hsv, cv::Scalar(45, 150, 150), cv::Scalar(75, 255, 255), mask);
+  EXPECT_GT(cv::countNonZero(mask), 1000);
+}
+
 TEST(SimCamera, FramesComeAtTheFrameRateWithLatencyAndDrops) {
   WorldOptions opt = default_world();
   {

@@ -10,6 +10,7 @@ extern "C" {
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -144,7 +145,11 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
                                    {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
   static const int kNormals[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0},
                                      {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
-  for (const auto& box : scene.boxes) {
+  // Depth of the face the decals lie on (the face most aligned with them).
+  double decal_depth = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Vector3d decal_normal = -scene.tag.pose.linear().col(2);
+  for (std::size_t bi = 0; bi < scene.boxes.size(); ++bi) {
+    const auto& box = scene.boxes[bi];
     Eigen::Vector3d corners[8];
     const Eigen::Vector3d h = 0.5 * box.size_m;
     for (int i = 0; i < 8; ++i) {
@@ -158,7 +163,10 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
           box.pose.linear() * Eigen::Vector3d(kNormals[f][0], kNormals[f][1], kNormals[f][2]);
       const Eigen::Vector3d q[4] = {corners[kFaces[f][0]], corners[kFaces[f][1]],
                                     corners[kFaces[f][2]], corners[kFaces[f][3]]};
+      const std::size_t before = polys.size();
       add_face(polys, cam_from_table, cam_pos, q, 4, n, shade(box.color_bgr, n));
+      if (static_cast<int>(bi) == scene.decal_box && polys.size() > before && n.dot(decal_normal) > 0.9)
+        decal_depth = polys.back().depth;
     }
   }
   if (scene.wedge_vertices.size() == 6) {
@@ -206,6 +214,10 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
                cv::Scalar(255, 255, 255), 0, bias);
     }
   }
+  if (!std::isnan(decal_depth))
+    for (auto& p : polys)
+      if (p.decal == 1) p.depth = decal_depth - 1e-9;  // marker, then tag, after their face
+      else if (p.decal == 0) p.depth = decal_depth - 2e-9;
   std::sort(polys.begin() + static_cast<std::ptrdiff_t>(first_sorted), polys.end(),
             [](const Poly& a, const Poly& b) { return a.depth > b.depth; });
 

@@ -27,6 +27,9 @@ struct Scene {
   Eigen::Vector2d table_size_m{2, 2};
   std::vector<SceneBox> boxes;
   std::vector<Eigen::Vector3d> wedge_vertices;  // 6 (prism) or none
+  // The box whose face the tag and marker lie on (drawn right after that
+  // face, so they are hidden exactly when it is); -1: sorted on their own.
+  int decal_box = -1;
   bool has_tag = false;
   SceneDecal tag;
   SceneDecal marker;

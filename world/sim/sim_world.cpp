@@ -768,9 +768,12 @@ struct SimWorld::Impl {
     for (const auto& l : arm_links)
       if ((l.spec.box_size_m.array() > 0).all())
         sc.boxes.push_back({link_pose(l) * l.spec.box_center, l.spec.box_size_m, kArmColor});
-    for (const auto& l : target_links)
-      if ((l.spec.box_size_m.array() > 0).all())
-        sc.boxes.push_back({link_pose(l) * l.spec.box_center, l.spec.box_size_m, kTargetColor});
+    for (std::size_t k = 0; k < target_links.size(); ++k) {
+      const auto& l = target_links[k];
+      if (!(l.spec.box_size_m.array() > 0).all()) continue;
+      if (k == 0) sc.decal_box = static_cast<int>(sc.boxes.size());  // the top plate
+      sc.boxes.push_back({link_pose(l) * l.spec.box_center, l.spec.box_size_m, kTargetColor});
+    }
     sc.wedge_vertices = wedge_vertices;
     const Iso td = target_dock();
     sc.has_tag = true;
