@@ -233,7 +233,18 @@ class Reader {
   std::string file_;
 };
 
+// Only regular files: a name like /dev/zero, a FIFO or /dev/stdin would
+// otherwise be read forever (found by tests/fuzz/model_loader_fuzz).
+bool is_regular(const std::filesystem::path& p) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(p, ec);
+}
+
 std::string read_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !is_regular(path)) {
+    throw ModelError(path, 0, 0, "not a regular file (expected a readable YAML file)");
+  }
   std::ifstream in(path);
   if (!in) throw ModelError(path, 0, 0, "cannot open the file (expected a readable YAML file)");
   std::stringstream ss;
@@ -284,8 +295,9 @@ Chain parse_chain(const std::string& yaml_text, const std::string& file_label,
     if (mn.IsScalar()) {
       std::filesystem::path p(mn.Scalar());
       if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
-      std::ifstream probe(p);
-      if (!probe) {
+      std::ifstream probe;
+      if (is_regular(p)) probe.open(p);
+      if (!probe.is_open()) {
         r.fail(mn, fmt::format("cannot open module file '{}' (expected a path relative to '{}')",
                                mn.Scalar(), base_dir));
       }
