@@ -1,8 +1,9 @@
-// Regressions found by tests/fuzz/model_loader_fuzz. A chain file naming a
-// module "file" that never ends (/dev/zero, a FIFO, /dev/stdin) made the
-// loader read forever; now it is a ModelError at the module entry. Each load
-// runs in a child process with an alarm, so a regression fails in seconds
-// instead of hanging the test run.
+// Regressions found while fuzzing the model loader (a hand-written input run
+// through tests/fuzz/model_loader_fuzz hit the fuzzer's timeout). A chain file
+// naming a module "file" that never ends (/dev/zero, a FIFO, /dev/stdin) made
+// the loader read forever; now it is a ModelError at the module entry. Each
+// load runs in a child process with an alarm, so a regression fails in
+// seconds instead of hanging the test run.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>

@@ -234,7 +234,8 @@ class Reader {
 };
 
 // Only regular files: a name like /dev/zero, a FIFO or /dev/stdin would
-// otherwise be read forever (found by tests/fuzz/model_loader_fuzz).
+// otherwise be read forever (found while fuzzing: a hand-written input run
+// through tests/fuzz/model_loader_fuzz hit its timeout).
 bool is_regular(const std::filesystem::path& p) {
   std::error_code ec;
   return std::filesystem::is_regular_file(p, ec);
