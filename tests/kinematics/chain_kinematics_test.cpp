@@ -44,6 +44,34 @@ TEST(ChainKinematics, HangsStraightDownAtZero) {
   expect_pose(kin.frame(q, kin.joint_ref(1)), {0, 0, -0.094}, {0, 0, -1});
 }
 
+TEST(ChainKinematics, CameraStaysOnItsModuleWhenTheChainGrows) {
+  // After aggregation the camera is still bolted to module 1's dock B: the
+  // grown chain must say so, or FK puts the camera at the new end dock.
+  m::Chain grown = arm(3);
+  grown.camera_module = 1;
+  ASSERT_TRUE(grown.is_valid());
+  const k::ChainKinematics kin(grown);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd q(kin.dof());
+  for (int i = 0; i < kin.dof(); ++i) q[i] = u(rng);
+  const k::Pose expected = kin.frame(q, kin.dock_b_ref(1)) * grown.camera_in_end_dock;
+  EXPECT_LT((kin.camera(q).matrix() - expected.matrix()).norm(), 1e-12);
+  // The camera does not move with the new module's joints.
+  Eigen::VectorXd q2 = q;
+  q2.tail(3).setConstant(0.7);
+  EXPECT_LT((kin.camera(q2).matrix() - kin.camera(q).matrix()).norm(), 1e-12);
+  // The default (-1) is the last module, as a chain file means.
+  const k::ChainKinematics last(arm(3));
+  EXPECT_LT((last.camera(q).matrix() -
+             (last.frame(q, last.dock_b_ref(2)) * grown.camera_in_end_dock).matrix()).norm(),
+            1e-12);
+  grown.camera_module = 3;
+  std::string why;
+  EXPECT_FALSE(grown.is_valid(&why));
+  EXPECT_NE(why.find("camera_module"), std::string::npos) << why;
+}
+
 TEST(ChainKinematics, FirstPitchSwingsArmSideways) {
   const k::ChainKinematics kin(arm(2));
   Eigen::VectorXd q = Eigen::VectorXd::Zero(6);

@@ -60,7 +60,8 @@ ChainKinematics::ChainKinematics(const model::Chain& chain) {
     dock_b_.push_back({prev_joint, prev});
   }
   end_dock_ = dock_b_.back();
-  camera_ = {end_dock_.joint, end_dock_.offset * chain.camera_in_end_dock};
+  const FrameRef& camera_dock = dock_b_[static_cast<std::size_t>(chain.camera_module_index())];
+  camera_ = {camera_dock.joint, camera_dock.offset * chain.camera_in_end_dock};
 }
 
 bool ChainKinematics::within_limits(const Eigen::Ref<const Eigen::VectorXd>& q, double tol) const {

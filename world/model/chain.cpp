@@ -117,6 +117,9 @@ bool Chain::is_valid(std::string* why) const {
   }
   if (!is_rigid(base_mount)) return fail(why, "base_mount is not rigid");
   if (!is_rigid(camera_in_end_dock)) return fail(why, "camera_in_end_dock is not rigid");
+  if (camera_module >= static_cast<int>(modules.size()))
+    return fail(why, "camera_module " + std::to_string(camera_module) + " is past the last of " +
+                         std::to_string(modules.size()) + " modules");
   return true;
 }
 

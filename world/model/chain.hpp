@@ -75,13 +75,21 @@ Pose mated_connection(double turn_rad = 0.0);
 // A chain: modules in order from the base. modules[0]'s dock A is fixed to
 // the arm base by `base_mount` (dock A's frame in the arm-base frame);
 // connections[i] (i >= 1) is module i's dock A frame in module i-1's dock B
-// frame. The camera is fixed to the last module's dock B.
+// frame. The camera is fixed to dock B of module `camera_module` (the last
+// module unless aggregation has grown the chain past the module it sits on).
 struct Chain {
   std::string name;
   Pose base_mount = Pose::Identity();
   std::vector<ModuleSpec> modules;
   std::vector<Pose> connections;  // same size as modules; connections[0] unused
   Pose camera_in_end_dock = Pose::Identity();
+  // Index of the module whose dock B carries the camera; -1: the last module.
+  // A chain file always means the last; aggregation (world/sim, the hardware)
+  // pins it to the module the camera is bolted to, since it does not move.
+  int camera_module = -1;
+  int camera_module_index() const {
+    return camera_module < 0 ? static_cast<int>(modules.size()) - 1 : camera_module;
+  }
   int dof() const {
     int n = 0;
     for (const auto& m : modules) n += m.dof();
