@@ -146,6 +146,13 @@ TEST_F(Docking, LatchInsideTheEnvelopeLiftAndAggregate) {
       base * kinematics::ChainKinematics(world->chain()).end_dock(world->true_joint_positions());
   EXPECT_LT((fk.translation() - ta.end_dock_in_table.translation()).norm(), 0.008);
   EXPECT_LT(Eigen::AngleAxisd(fk.linear().transpose() * ta.end_dock_in_table.linear()).angle(), 5 * kDeg);
+  // The camera stayed on the arm's own end module, and the grown chain's
+  // kinematics put it there too (not at the new end dock).
+  const Eigen::Isometry3d fk_camera =
+      base * kinematics::ChainKinematics(world->chain()).camera(world->true_joint_positions());
+  EXPECT_LT((fk_camera.translation() - ta.camera_in_table.translation()).norm(), 1e-3);
+  EXPECT_LT(Eigen::AngleAxisd(fk_camera.linear().transpose() * ta.camera_in_table.linear()).angle(),
+            0.1 * kDeg);
 }
 
 TEST_F(Docking, UnlatchReleasesTheTarget) {

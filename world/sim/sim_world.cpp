@@ -909,6 +909,9 @@ struct SimWorld::Impl {
       sj.speed = sj.spec.max_speed_rad_s;
       joints.push_back(sj);
     }
+    // The camera stays bolted to the arm's own end module: pin it there
+    // before the chain grows past it.
+    chain.camera_module = chain.camera_module_index();
     chain.append(mod, model::mated_connection(latch_turn));
     target_body = -1;
     aggregated = true;
