@@ -14,30 +14,13 @@
 #include <functional>
 #include <string>
 
+#include "tests/support/bounded_run.hpp"
 #include "world/model/chain_io.hpp"
 
 namespace m = dock6d::world::model;
+using dock6d::testing::run_bounded;
 
 namespace {
-
-// Runs `body` in a child killed after 5 s; returns its exit code, or -1 if
-// it was killed (hang) or crashed.
-int run_bounded(const std::function<int()>& body) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    alarm(5);
-    int rc = 3;
-    try {
-      rc = body();
-    } catch (...) {
-      rc = 4;  // anything but ModelError escaped
-    }
-    std::_Exit(rc);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 std::string chain_naming(const std::string& module_file) {
   return "chain:\n  base_mount: {}\n  modules:\n    - {module: " + module_file +

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <set>
@@ -336,6 +337,10 @@ ScenarioFile parse_scenario_text(const std::string& text, const std::string& pat
 }
 
 ScenarioFile load_scenario_file(const std::string& path) {
+  // A special file (/dev/zero, a FIFO) would be read forever.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw ScenarioError(path + ":1:1: cannot read the scenario file: not a regular file (expected a YAML file)");
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ":1:1: cannot read the scenario file (expected a readable YAML file)");
   std::stringstream ss;

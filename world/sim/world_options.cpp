@@ -282,6 +282,11 @@ std::string default_world_path() {
 
 WorldOptions load_world_options(const std::string& path) {
   if (!fs::exists(path)) throw WorldFileError(fmt::format("{}:1:1: cannot open world file", path));
+  // A special file (/dev/zero, a FIFO) would be read forever.
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw WorldFileError(
+        fmt::format("{}:1:1: cannot open world file: not a regular file (expected a YAML file)", path));
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
