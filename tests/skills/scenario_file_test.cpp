@@ -122,6 +122,19 @@ TEST(ScenarioFile, EveryProblemIsReported) {
   EXPECT_EQ(lines, 3) << e;
 }
 
+TEST(ScenarioFile, ARandomRowAfterAnEntryThatIsNoMappingIsChecked) {
+  // Found by config_loader_fuzz: the random_from check looked rows up by
+  // their list index, so after a skipped scalar entry it subscripted that
+  // scalar and a YAML::BadSubscript escaped instead of a ScenarioError.
+  const std::string text =
+      "scenarios:\n  - just text\n  - name: C-4\n    category: C-4\n"
+      "    random_from: [C-7 back]\n";
+  const std::string e = error_of(text);
+  EXPECT_NE(e.find("s.yaml:2:5: a scenario must be a mapping"), std::string::npos) << e;
+  EXPECT_NE(e.find("s.yaml:5:18: random_from names unknown scenario 'C-7 back'"), std::string::npos)
+      << e;
+}
+
 TEST(ScenarioFile, MissingFileIsAClearError) {
   EXPECT_THROW(load_scenario_file("/nonexistent/s.yaml"), ScenarioError);
 }

@@ -296,6 +296,7 @@ ScenarioFile parse_scenario_text(const std::string& text, const std::string& pat
     throw ScenarioError(p.text());
   }
   std::set<std::string> names;
+  std::vector<YAML::Node> items;  // the entry each of file.scenarios came from
   for (const auto& item : list) {
     if (!item.IsMap()) {
       p.add(item.Mark(), "a scenario must be a mapping (expected name, category, target, ...)");
@@ -314,11 +315,13 @@ ScenarioFile parse_scenario_text(const std::string& text, const std::string& pat
       p.add(item["name"].Mark(), "duplicate scenario name '" + s.name + "' (expected unique names)");
     if (s.setting.empty()) s.setting = default_setting(s);
     file.scenarios.push_back(std::move(s));
+    items.push_back(item);
   }
   // random_from must name rows of this file that are not random themselves.
   for (std::size_t i = 0; i < file.scenarios.size(); ++i) {
     const Scenario& s = file.scenarios[i];
-    const YAML::Node item = list[i];
+    // Not list[i]: entries that are not mappings were skipped above.
+    const YAML::Node& item = items[i];
     for (const auto& n : s.random_from) {
       const Scenario* src = file.find(n);
       const YAML::Mark mark = item["random_from"] ? item["random_from"].Mark() : item.Mark();
