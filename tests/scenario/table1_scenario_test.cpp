@@ -52,7 +52,10 @@ class TableOneRow : public ::testing::TestWithParam<Row> {};
 
 TEST_P(TableOneRow, DocksLiftsAndHoldsIdeal) {
   const Row row = GetParam();
-  const fs::path out = scratch(std::string(row.scenario).replace(3, 1, "_") + std::to_string(row.seed));
+  std::string name(row.scenario);  // "C-1 near" -> "C-1_near"
+  for (char& c : name)
+    if (c == ' ') c = '_';
+  const fs::path out = scratch(name + std::to_string(row.seed));
   const int rc = run("run " + kSrc + "/missions/dock.yaml --scenario '" + kSrc +
                      "/missions/scenarios/table1.yaml#" + row.scenario + "' --seed " + std::to_string(row.seed) +
                      " --out " + out.string());

@@ -85,7 +85,7 @@ TEST(RampTowards, IsBoundedByRate) {
 TEST(SearchController, TurnsTheRigOneWayAndTheOtherWithTheOtherDirection) {
   for (int direction : {+1, -1}) {
     ToyRig rig;
-    SearchController search({.direction = direction});
+    SearchController search({.wheel = {}, .direction = direction});
     double control_t = 0, min_angle = 0, max_angle = 0;
     while (rig.t < 40) {
       if (rig.t >= control_t) {
@@ -113,7 +113,7 @@ TEST(JumpCentring, CentresFromBothSidesWithJumpsUpAndDown) {
   for (double start_deg : {4.0, -4.0, 8.0, -1.5}) {
     ToyRig rig;
     rig.target_rad = start_deg * M_PI / 180;
-    JumpCentring c({.delta_px = 12});
+    JumpCentring c({.wheel = {}, .delta_px = 12});
     ASSERT_EQ(centre(rig, c, 120), JumpCentring::State::kCentred) << start_deg;
     std::printf("from %.1f deg: centred at t=%.1f s after %d jumps\n", start_deg, rig.t, c.jumps());
     const double e = std::abs(rig.px_per_rad * (rig.target_rad - rig.angle));
@@ -143,7 +143,7 @@ TEST(JumpCentring, UsesDownwardJumpsForTheOtherDirection) {
 TEST(JumpCentring, PaperLadderWithoutProportionalStepsStillCentres) {
   ToyRig rig;
   rig.target_rad = 3.0 * M_PI / 180;
-  JumpCentring c({.delta_px = 12, .proportional = false});
+  JumpCentring c({.wheel = {}, .delta_px = 12, .proportional = false});
   ASSERT_EQ(centre(rig, c, 200), JumpCentring::State::kCentred);
   std::printf("ladder: centred at t=%.1f s after %d jumps, v_f %.1f\n", rig.t, c.jumps(), c.v_f());
   EXPECT_GT(c.v_f(), 1.0);  // v_f grew from the paper's 1 until progress came
@@ -162,7 +162,7 @@ TEST(JumpCentring, HandlesPixelNoiseAndHigherFriction) {
 TEST(JumpCentring, ReportsLostWhenNothingIsSeen) {
   ToyRig rig;
   rig.target_rad = 1.0;  // far outside the view
-  JumpCentring c({.max_settle_s = 1.0});
+  JumpCentring c({.wheel = {}, .max_settle_s = 1.0});
   EXPECT_EQ(centre(rig, c, 30), JumpCentring::State::kLost);
 }
 
@@ -175,7 +175,7 @@ TEST(PdCentring, CentresAFrictionlessRig) {
   rig.last_command = 15;
   rig.target_rad = 0.05;
   // More wheel speed turns the rig negatively, which moves the blob by +.
-  PdCentring c({.kp = 0.05, .kd = 0.05, .sign = +1});
+  PdCentring c({.wheel = {}, .kp = 0.05, .kd = 0.05, .sign = +1});
   ASSERT_EQ(centre(rig, c, 60), PdCentring::State::kCentred);
   EXPECT_LE(std::abs(rig.px_per_rad * (rig.target_rad - rig.angle)), 12.0);
 }

@@ -214,10 +214,15 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
                cv::Scalar(255, 255, 255), 0, bias);
     }
   }
-  if (!std::isnan(decal_depth))
-    for (auto& p : polys)
-      if (p.decal == 1) p.depth = decal_depth - 1e-9;  // marker, then tag, after their face
-      else if (p.decal == 0) p.depth = decal_depth - 2e-9;
+  if (!std::isnan(decal_depth)) {
+    for (auto& p : polys) {
+      if (p.decal == 1) {
+        p.depth = decal_depth - 1e-9;  // marker, then tag, after their face
+      } else if (p.decal == 0) {
+        p.depth = decal_depth - 2e-9;
+      }
+    }
+  }
   std::sort(polys.begin() + static_cast<std::ptrdiff_t>(first_sorted), polys.end(),
             [](const Poly& a, const Poly& b) { return a.depth > b.depth; });
 
