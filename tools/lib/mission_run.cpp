@@ -42,26 +42,10 @@ class RobotClock final : public exec::Clock {
   const world::Robot& robot_;
 };
 
-void collect_types(const YAML::Node& n, const fs::path& dir, int depth, std::set<std::string>& out) {
-  if (depth > 8 || !n) return;
-  if (n.IsMap()) {
-    for (const auto& kv : n) {
-      if (kv.first.IsScalar()) {
-        out.insert(kv.first.Scalar());
-        if (kv.first.Scalar() == "subtree" && kv.second.IsMap() && kv.second["file"] &&
-            kv.second["file"].IsScalar()) {
-          try {
-            const fs::path inc = dir / kv.second["file"].Scalar();
-            collect_types(YAML::LoadFile(inc.string()), inc.parent_path(), depth + 1, out);
-          } catch (const std::exception&) {
-          }
-        }
-      }
-      collect_types(kv.second, dir, depth + 1, out);
-    }
-  } else if (n.IsSequence()) {
-    for (const auto& e : n) collect_types(e, dir, depth + 1, out);
-  }
+// Node types of a loaded tree, subtrees included (their roots are children).
+void collect_types(const exec::Node& n, std::set<std::string>& out) {
+  out.insert(n.type());
+  for (const auto& c : n.children()) collect_types(*c, out);
 }
 
 skills::TargetModuleInfo target_info(const world::sim::TargetModuleOptions& t) {
@@ -111,13 +95,14 @@ exec::Registry make_robot_registry(skills::SkillContext& context) {
 }
 
 bool mission_uses_robot(const std::string& mission_path) {
+  // Load it with the real loader (skills bound to no robot) and look at the
+  // node types of the tree: YAML keys alone would count state names and
+  // parameter names that happen to spell a skill.
+  const exec::Registry registry = make_robot_registry(skills::unbound_skill_context());
+  const exec::LoadResult loaded = exec::load_mission_file(mission_path, registry);
+  if (!loaded.ok()) return false;  // the executive-only path reports the errors
   std::set<std::string> names;
-  try {
-    const fs::path p(mission_path);
-    collect_types(YAML::LoadFile(mission_path), p.parent_path(), 0, names);
-  } catch (const std::exception&) {
-    return false;
-  }
+  collect_types(loaded.tree->root(), names);
   exec::Registry skills_only;
   skills::register_skill_nodes(skills_only, skills::unbound_skill_context());
   for (const auto& n : skills_only.names())
