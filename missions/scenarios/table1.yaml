@@ -77,16 +77,18 @@ scenarios:
   - name: C-3 back
     category: C-3
     setting: back
-    target: {position_m: [0.631, 0.0, 0.0], rpy_deg: [0, 0, 0]}
+    target: {position_m: [0.656, 0.0, 0.0], rpy_deg: [0, 0, 0]}
     on_wedge: true
     wedge_angle_deg: 25
+    wedge_footprint_m: [0.10, 0.16]
     seed: 5001
   - name: C-3 front
     category: C-3
     setting: front
-    target: {position_m: [0.369, 0.0, 0.0], rpy_deg: [0, 0, 180]}
+    target: {position_m: [0.344, 0.0, 0.0], rpy_deg: [0, 0, 180]}
     on_wedge: true
     wedge_angle_deg: 25
+    wedge_footprint_m: [0.10, 0.16]
     arm_start_deg: [89.3, 0, -89.3, -89.3, 180, -89.3]
     seed: 6001
   - name: C-3 left
@@ -95,6 +97,7 @@ scenarios:
     target: {position_m: [0.50, -0.071, 0.0], rpy_deg: [0, 0, -90]}
     on_wedge: true
     wedge_angle_deg: 25
+    wedge_footprint_m: [0.10, 0.16]
     seed: 7001
   - name: C-3 right
     category: C-3
@@ -102,6 +105,7 @@ scenarios:
     target: {position_m: [0.50, 0.071, 0.0], rpy_deg: [0, 0, 90]}
     on_wedge: true
     wedge_angle_deg: 25
+    wedge_footprint_m: [0.10, 0.16]
     seed: 8001
   - name: C-4
     category: C-4

@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <algorithm>
 #include <limits>
+#include <random>
 
 namespace dock6d::skills::docking {
 
@@ -65,97 +67,242 @@ bool cartesian_segment(plan::IkSolver& tracker,
   return true;
 }
 
+double face_clearance(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
+                      const Eigen::VectorXd& q) {
+  if (chain.modules.empty()) return std::numeric_limits<double>::infinity();
+  const int m = static_cast<int>(chain.modules.size()) - 1;
+  const auto& links = chain.modules[static_cast<std::size_t>(m)].links;
+  const Pose face_inv = kin.end_dock(q).inverse();
+  double clearance = std::numeric_limits<double>::infinity();
+  for (int l = 0; l + 1 < static_cast<int>(links.size()); ++l) {
+    const auto& link = links[static_cast<std::size_t>(l)];
+    const Pose box = face_inv * kin.frame(q, kin.link_ref(m, l)) * link.box_center;
+    const Eigen::Vector3d h = link.box_size_m / 2;
+    // The corner farthest along the face's z: |z-row| . half sizes.
+    const double top = box.translation().z() + box.linear().row(2).cwiseAbs().dot(h);
+    clearance = std::min(clearance, -top);
+  }
+  return clearance;
+}
+
+double worst_face_clearance(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
+                            const std::vector<Eigen::VectorXd>& qs) {
+  double worst = std::numeric_limits<double>::infinity();
+  for (const auto& q : qs) worst = std::min(worst, face_clearance(kin, chain, q));
+  return worst;
+}
+
+bool proximal_move(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
+                   const Eigen::VectorXd& q_start, const Eigen::Vector3d& displacement, double step_m,
+                   std::vector<Eigen::VectorXd>& out, std::string* why_not) {
+  // The last joint (the last module's pitch next to the end dock) stays as
+  // it is: it is what tilts that module's body towards the end-dock face.
+  (void)chain;
+  const int n_free = kin.dof() - 1;
+  if (n_free < 3) {
+    if (why_not) *why_not = "the arm has too few joints to move the end dock";
+    return false;
+  }
+  const Eigen::Vector3d p0 = kin.end_dock(q_start).translation();
+  const int steps = std::max(2, static_cast<int>(std::ceil(displacement.norm() / std::max(1e-4, step_m))));
+  Eigen::VectorXd q = q_start;
+  world::kinematics::Matrix6X j(6, kin.dof());
+  for (int i = 1; i <= steps; ++i) {
+    const Eigen::Vector3d goal = p0 + displacement * (static_cast<double>(i) / steps);
+    const Eigen::VectorXd q_before = q;
+    double err = std::numeric_limits<double>::infinity();
+    for (int it = 0; it < 100; ++it) {
+      Pose e;
+      kin.end_dock_with_jacobian(q, e, j);
+      const Eigen::Vector3d d = goal - e.translation();
+      err = d.norm();
+      if (err < 1e-5) break;
+      // Damped least squares on the position rows, proximal joints only.
+      const Eigen::MatrixXd jp = j.topLeftCorner(3, n_free);
+      const Eigen::Matrix3d a = jp * jp.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
+      Eigen::VectorXd dq = jp.transpose() * a.ldlt().solve(d);
+      const double big = dq.cwiseAbs().maxCoeff();
+      if (big > 0.1) dq *= 0.1 / big;  // small steps near a singularity
+      q.head(n_free) += dq;
+      q = kin.clamped(q);
+    }
+    const double jump = (q - q_before).cwiseAbs().maxCoeff();
+    if (err > 2e-3 || jump > 0.3) {
+      if (why_not)
+        *why_not = fmt::format("step {}/{} out of reach ({:.1f} mm off, joint jump {:.2f} rad)", i, steps, err * 1000,
+                               jump);
+      return false;
+    }
+    out.push_back(q);
+  }
+  return true;
+}
+
+namespace {
+
+// The path for one dock configuration q_dock (see plan_dock_path).
+std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
+                                  plan::IkSolver& tracker, const Pose& target_dock, const Pose& dock,
+                                  const Pose& pre, const Pose& hover, const Eigen::VectorXd& q_dock,
+                                  const Eigen::VectorXd& q_now, const DockPathOptions& o, std::string* why_not) {
+  DockPath path;
+  path.dof = kin.dof();
+  path.target_dock = target_dock;
+  path.pre_dock = pre;
+  path.dock = dock;
+  const auto steps = [](const Pose& a, const Pose& b, double step) {
+    const double d = (a.translation() - b.translation()).norm();
+    const double ang = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+    return static_cast<int>(std::ceil(std::max(d / step, ang / 0.08)));
+  };
+  // Backwards from the dock configuration: up the axis to the pre-dock pose
+  // and on to the hover pose, each waypoint seeded by the one below it, so
+  // the approach is one continuous branch.
+  const Pose end = along_axis(dock, target_dock, -o.overtravel_m);
+  Eigen::VectorXd q = q_dock;
+  {
+    const plan::IkResult r = tracker.solve(end, q);
+    if (r.position_error_m < o.max_position_error_m + o.overtravel_m) q = r.q;
+  }
+  std::vector<Eigen::VectorXd> up;  // end -> pre -> hover
+  up.push_back(q);
+  std::string why;
+  if (!cartesian_segment(tracker, end, pre, steps(end, pre, o.approach_step_m), q, up,
+                         o.max_position_error_m + o.overtravel_m, o.max_angle_error_rad, o.max_joint_jump_rad, &why,
+                         o.approach_cone)) {
+    *why_not = "approach: " + why;
+    return std::nullopt;
+  }
+  const std::size_t pre_index = up.size() - 1;
+  // A corner past the end-dock face meets the target's dock plate when it
+  // is nearer the plate than the face is: clearance + standoff must stay
+  // above the margin all the way in.
+  for (const Eigen::VectorXd& qa : up) {
+    const double standoff =
+        target_dock.linear().col(2).dot(kin.end_dock(qa).translation() - target_dock.translation());
+    const double c = face_clearance(kin, chain, qa) + std::max(0.0, standoff);
+    if (c < o.min_face_clearance_m) {
+      *why_not = fmt::format("approach: the arm would touch the target {:.1f} mm out from its face", standoff * 1000);
+      return std::nullopt;
+    }
+  }
+  if (!cartesian_segment(tracker, pre, hover, steps(pre, hover, o.approach_step_m * 2), q, up,
+                         o.max_transit_error_m + o.approach_cone * o.standoff_m, 8 * M_PI / 180,
+                         o.max_joint_jump_rad, &why, o.approach_cone)) {
+    *why_not = "hover: " + why;
+    return std::nullopt;
+  }
+  // Transit: joint space from now to the hover configuration, if the end
+  // dock keeps clear of the target's dock plane on the way.
+  const Eigen::VectorXd& q_hover = up.back();
+  const double jump = (q_hover - q_now).cwiseAbs().maxCoeff();
+  const int n = std::max(2, static_cast<int>(std::ceil(jump / 0.05)));
+  const Eigen::Vector3d normal = target_dock.linear().col(2);
+  for (int i = 1; i <= n; ++i) {
+    const Eigen::VectorXd qi = q_now + (q_hover - q_now) * (static_cast<double>(i) / n);
+    const Eigen::Vector3d off = kin.end_dock(qi).translation() - target_dock.translation();
+    const double height = normal.dot(off);
+    const double lateral = (off - normal * height).norm();
+    if (height < o.standoff_m * 0.9 && lateral < 0.08) {
+      *why_not = "the joint-space transit would pass through the target";
+      return std::nullopt;
+    }
+    path.transit.push_back(qi);
+  }
+  for (std::size_t i = up.size() - 1; i > pre_index; --i) path.transit.push_back(up[i - 1]);
+  for (std::size_t i = pre_index + 1; i-- > 0;) path.approach.push_back(up[i]);
+  const plan::IkResult check = tracker.solve(dock, path.approach.back());
+  path.dock_position_error_m = check.position_error_m;
+  path.dock_angle_error_rad = check.rotation_error_rad;
+  return path;
+}
+
+// Joint configurations that put the end dock at `dock`: the mission's solver
+// from the current joints, then the tracker from a fixed set of seeds spread
+// over the joint limits; distinct ones only, nearest the current joints
+// first. Each is within the accepted residual.
+std::vector<Eigen::VectorXd> dock_configurations(const world::kinematics::ChainKinematics& kin,
+                                                 plan::IkSolver& solver, plan::IkSolver& tracker,
+                                                 const Pose& dock, const Eigen::VectorXd& q_now,
+                                                 const DockPathOptions& o, std::string* why_not) {
+  std::vector<Eigen::VectorXd> found;
+  const auto accept = [&](const plan::IkResult& r) {
+    if (r.position_error_m > o.max_position_error_m || r.rotation_error_rad > o.max_angle_error_rad) return false;
+    for (const auto& f : found)
+      if ((f - r.q).cwiseAbs().maxCoeff() < 0.05) return true;
+    found.push_back(r.q);
+    return true;
+  };
+  plan::IkResult at_dock = solver.solve(dock, q_now);
+  if (at_dock.status != plan::IkStatus::kSolved) {
+    const plan::IkResult refined = tracker.solve(dock, at_dock.q);
+    if (refined.position_error_m + refined.rotation_error_rad * 0.1 <
+        at_dock.position_error_m + at_dock.rotation_error_rad * 0.1)
+      at_dock = refined;
+  }
+  if (!accept(at_dock) && why_not)
+    *why_not = fmt::format("dock pose out of reach ({:.1f} mm, {:.1f} deg off)", at_dock.position_error_m * 1000,
+                           at_dock.rotation_error_rad * 180 / M_PI);
+  std::mt19937_64 rng(0x6D0C6D);  // fixed: a plan depends only on its inputs
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Eigen::VectorXd seed(kin.dof());
+  for (int i = 0; i < o.dock_seeds; ++i) {
+    for (int j = 0; j < kin.dof(); ++j) {
+      const double lo = std::max(kin.lower()[j], -M_PI), hi = std::min(kin.upper()[j], M_PI);
+      seed[j] = lo + (hi - lo) * unit(rng);
+    }
+    accept(tracker.solve(dock, seed));
+  }
+  std::sort(found.begin(), found.end(), [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return (a - q_now).norm() < (b - q_now).norm();
+  });
+  return found;
+}
+
+}  // namespace
+
 std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics& kin,
-                                       plan::IkSolver& solver, plan::IkSolver& tracker,
-                                       const Pose& target_dock, const Eigen::VectorXd& q_now,
-                                       const DockPathOptions& o, std::string* why_not) {
+                                       const world::model::Chain& chain, plan::IkSolver& solver,
+                                       plan::IkSolver& tracker, const Pose& target_dock,
+                                       const Eigen::VectorXd& q_now, const DockPathOptions& o,
+                                       std::string* why_not) {
   std::optional<DockPath> best;
   double best_distance = std::numeric_limits<double>::infinity();
   std::string last_why = "no twist tried";
-  const Pose start = kin.end_dock(q_now);
+  constexpr int kCandidatesPerTwist = 6;  // bounds the planning time
   for (int k = 0; k < std::max(1, o.twists); ++k) {
     const Pose dock = mated_pose(target_dock, k, o.twists);
     const Pose pre = along_axis(dock, target_dock, o.standoff_m);
     const Pose hover = along_axis(dock, target_dock, o.hover_m);
-    // The dock pose with the mission's solver, refined by the tracker.
-    plan::IkResult at_dock = solver.solve(dock, q_now);
-    if (at_dock.status != plan::IkStatus::kSolved) {
-      const plan::IkResult refined = tracker.solve(dock, at_dock.q);
-      if (refined.position_error_m + refined.rotation_error_rad * 0.1 <
-          at_dock.position_error_m + at_dock.rotation_error_rad * 0.1)
-        at_dock = refined;
-    }
-    if (at_dock.position_error_m > o.max_position_error_m || at_dock.rotation_error_rad > o.max_angle_error_rad) {
-      last_why = fmt::format("twist {}: dock pose out of reach ({:.1f} mm, {:.1f} deg off)", k,
-                             at_dock.position_error_m * 1000, at_dock.rotation_error_rad * 180 / M_PI);
-      continue;
-    }
-    DockPath path;
-    path.dof = kin.dof();
-    path.target_dock = target_dock;
-    path.pre_dock = pre;
-    path.dock = dock;
-    path.solver = solver.name();
-    const auto steps = [](const Pose& a, const Pose& b, double step) {
-      const double d = (a.translation() - b.translation()).norm();
-      const double ang = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
-      return static_cast<int>(std::ceil(std::max(d / step, ang / 0.08)));
-    };
-    // Backwards from the dock configuration the solver chose: up the axis to
-    // the pre-dock pose and on to the hover pose, each waypoint seeded by the
-    // one below it, so the approach is one continuous branch.
-    const Pose end = along_axis(dock, target_dock, -o.overtravel_m);
-    Eigen::VectorXd q = at_dock.q;
-    {
-      const plan::IkResult r = tracker.solve(end, q);
-      if (r.position_error_m < o.max_position_error_m + o.overtravel_m) q = r.q;
-    }
-    std::vector<Eigen::VectorXd> up;  // end -> pre -> hover
-    up.push_back(q);
     std::string why;
-    if (!cartesian_segment(tracker, end, pre, steps(end, pre, o.approach_step_m), q, up,
-                           o.max_position_error_m + o.overtravel_m, o.max_angle_error_rad, o.max_joint_jump_rad, &why,
-                           o.approach_cone)) {
-      last_why = fmt::format("twist {}: approach: {}", k, why);
+    const std::vector<Eigen::VectorXd> configs = dock_configurations(kin, solver, tracker, dock, q_now, o, &why);
+    if (configs.empty()) {
+      last_why = fmt::format("twist {}: {}", k, why);
       continue;
     }
-    const std::size_t pre_index = up.size() - 1;
-    if (!cartesian_segment(tracker, pre, hover, steps(pre, hover, o.approach_step_m * 2), q, up,
-                           o.max_transit_error_m + o.approach_cone * o.standoff_m, 8 * M_PI / 180,
-                           o.max_joint_jump_rad, &why, o.approach_cone)) {
-      last_why = fmt::format("twist {}: hover: {}", k, why);
-      continue;
-    }
-    // Transit: joint space from now to the hover configuration, if the end
-    // dock keeps clear of the target's dock plane on the way.
-    const Eigen::VectorXd& q_hover = up.back();
-    const double jump = (q_hover - q_now).cwiseAbs().maxCoeff();
-    const int n = std::max(2, static_cast<int>(std::ceil(jump / 0.05)));
-    bool clear = true;
-    const Eigen::Vector3d normal = target_dock.linear().col(2);
-    for (int i = 1; i <= n; ++i) {
-      const Eigen::VectorXd qi = q_now + (q_hover - q_now) * (static_cast<double>(i) / n);
-      const double height = normal.dot(kin.end_dock(qi).translation() - target_dock.translation());
-      const Eigen::Vector3d off = kin.end_dock(qi).translation() - target_dock.translation();
-      const double lateral = (off - normal * normal.dot(off)).norm();
-      if (height < o.standoff_m * 0.9 && lateral < 0.08) clear = false;
-      path.transit.push_back(qi);
-    }
-    if (!clear) {
-      last_why = fmt::format("twist {}: the joint-space transit would pass through the target", k);
-      continue;
-    }
-    for (std::size_t i = up.size() - 1; i > pre_index; --i) path.transit.push_back(up[i - 1]);
-    for (std::size_t i = pre_index + 1; i-- > 0;) path.approach.push_back(up[i]);
-    (void)start;
-    const plan::IkResult check = tracker.solve(dock, path.approach.back());
-    path.dock_position_error_m = check.position_error_m;
-    path.dock_angle_error_rad = check.rotation_error_rad;
-    // Prefer the twist whose dock pose is nearest the current joints.
-    const double distance = (path.approach.back() - q_now).norm();
-    if (distance < best_distance) {
-      best_distance = distance;
-      best = std::move(path);
+    int tried = 0;
+    for (const Eigen::VectorXd& q_dock : configs) {
+      const double clearance = face_clearance(kin, chain, q_dock);
+      if (clearance < o.min_face_clearance_m) {
+        last_why = fmt::format("twist {}: every dock pose puts the arm {:.1f} mm into the target (a box corner past "
+                               "the end-dock face)", k, -clearance * 1000);
+        continue;
+      }
+      if (tried++ >= kCandidatesPerTwist) break;
+      std::optional<DockPath> path = path_from(kin, chain, tracker, target_dock, dock, pre, hover, q_dock, q_now, o,
+                                               &why);
+      if (!path) {
+        last_why = fmt::format("twist {}: {}", k, why);
+        continue;
+      }
+      path->solver = solver.name();
+      // Prefer the dock pose nearest the current joints.
+      const double distance = (path->approach.back() - q_now).norm();
+      if (distance < best_distance) {
+        best_distance = distance;
+        best = std::move(path);
+      }
+      break;  // the nearest workable configuration of this twist
     }
   }
   if (!best && why_not) *why_not = last_why;

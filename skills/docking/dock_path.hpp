@@ -26,6 +26,7 @@
 #include "skills/plan/ik_solver.hpp"
 #include "skills/skill_types.hpp"
 #include "world/kinematics/chain_kinematics.hpp"
+#include "world/model/chain.hpp"
 
 namespace dock6d::skills::docking {
 
@@ -45,20 +46,47 @@ struct DockPathOptions {
   // (plus max_position_error_m), a narrow cone that closes on the dock.
   double approach_cone = 0.25;
   int twists = 4;                    // dock symmetry (SINGO: four-fold)
+  // The last module's bodies must stay this far behind the end-dock face at
+  // every approach waypoint (a box corner past the face meets the target's
+  // dock plate before the docks do: the C-3 failures).
+  double min_face_clearance_m = 0.002;
+  // Dock poses solved from this many seeds besides the current joints (a
+  // fixed, seeded set): the clear one nearest the current joints wins.
+  int dock_seeds = 24;
 };
 
 // A local IK solver for following a path: Levenberg-Marquardt from the
 // previous waypoint only (no global restarts, which could jump branches).
 std::unique_ptr<plan::IkSolver> make_tracking_solver(const world::kinematics::ChainKinematics& kin);
 
+// How far behind the end-dock face (its z = 0 plane) the last module's
+// bodies stay at joints q, from the collision boxes in the chain model
+// (every link of the last module except the one carrying the end dock):
+// positive is clear; negative is how far a corner stands past the face.
+double face_clearance(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
+                      const Eigen::VectorXd& q);
+// The smallest face_clearance over a list of joint vectors (+inf if empty).
+double worst_face_clearance(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
+                            const std::vector<Eigen::VectorXd>& qs);
+
+// Moves the end dock by `displacement` (arm-base frame) with every joint
+// before the last module, the last module held as it is (so a docked pair
+// keeps its mating and its face clearance; the orientation is free).
+// Appends one waypoint per step_m to `out`; false with *why_not when a step
+// cannot be reached (2 mm) or would jump a joint by more than 0.3 rad.
+bool proximal_move(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
+                   const Eigen::VectorXd& q_start, const Eigen::Vector3d& displacement, double step_m,
+                   std::vector<Eigen::VectorXd>& out, std::string* why_not);
+
 // The end-dock pose mated with `target` at twist k of `twists`.
 Pose mated_pose(const Pose& target, int k, int twists);
 
 // Plans the path. `solver` solves the dock poses; `tracker` (a fast local
-// solver) the waypoints. Returns nullopt with *why_not on failure (the
+// solver) the waypoints; `chain` (the one `kin` was built from) gives the
+// collision boxes for the face clearance. Returns nullopt with *why_not on failure (the
 // target is out of reach, or no continuous path).
 std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics& kin,
-                                       plan::IkSolver& solver, plan::IkSolver& tracker,
+                                       const world::model::Chain& chain, plan::IkSolver& solver, plan::IkSolver& tracker,
                                        const Pose& target_dock, const Eigen::VectorXd& q_now,
                                        const DockPathOptions& options, std::string* why_not);
 

@@ -150,7 +150,7 @@ class PlanDock final : public exec::SyncActionNode {
       return fail(codes::kIkUnreachable, e.what());
     }
     std::string why;
-    auto path = docking::plan_dock_path(kin, *solver, *tracker, target_.get(), robot.joint_positions(), options_, &why);
+    auto path = docking::plan_dock_path(kin, robot.chain(), *solver, *tracker, target_.get(), robot.joint_positions(), options_, &why);
     if (!path) return fail(codes::kIkUnreachable, why);
     context().log("info", *this,
                   fmt::format("path: {} transit + {} approach waypoints ({}), dock residual {:.3f} mm",
@@ -303,14 +303,16 @@ class Lift final : public RobotAction {
     const ChainKinematics& kin = kin_.get(robot.chain());
     const Eigen::VectorXd q = robot.joint_positions();
     const Pose from = kin.end_dock(q);
-    Pose to = from;
-    to.translation().z() += height_m_;  // the arm-base z is up
-    auto tracker = docking::make_tracking_solver(kin);
+    // Lift with the joints before the last module, the docked pair held as
+    // it mated (no new contact between the arm's last module and the
+    // target), out along the dock axis when it points within 60 deg of up
+    // (straight off a tilted support: its normal is the target's axis),
+    // otherwise straight up; far enough to rise height_m.
+    const Eigen::Vector3d out = -from.linear().col(2);  // the arm-base z is up
+    const Eigen::Vector3d dir = out.z() >= 0.5 ? out : Eigen::Vector3d::UnitZ();
     std::vector<Eigen::VectorXd> waypoints;
-    Eigen::VectorXd qq = q;
     std::string why;
-    const int steps = std::max(2, static_cast<int>(std::ceil(height_m_ / 0.005)));
-    if (!docking::cartesian_segment(*tracker, from, to, steps, qq, waypoints, 0.003, 2 * M_PI / 180, 0.5, &why))
+    if (!docking::proximal_move(kin, robot.chain(), q, dir * (height_m_ / dir.z()), 0.005, waypoints, &why))
       return fail(codes::kLiftFailed, "cannot lift: " + why);
     follower_.start(std::move(waypoints), speed_, 0.03, 0.01, 3.0, robot.now());
     holding_ = false;
@@ -531,7 +533,7 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .greater_than(0)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Dock>(a, ctx); }));
   r.add(exec::NodeType("lift", exec::NodeKind::kAction,
-                       "Lifts the docked target straight up and holds it; fails with lift_failed")
+                       "Lifts the docked target clear (back out along the dock axis, or straight up) and holds it; fails with lift_failed")
             .input<double>("height_m", 0.05, "how far up")
             .greater_than(0)
             .input<double>("speed_rad_s", 0.3, "joint speed")

@@ -66,6 +66,7 @@ void apply_scenario(world::sim::WorldOptions& opt, const ResolvedScenario& r, co
   opt.target.rpy_deg = r.target.rpy_deg;
   opt.target.on_wedge = r.on_wedge;
   if (r.on_wedge) opt.target.wedge_angle_deg = r.wedge_angle_deg;
+  if (r.on_wedge && r.wedge_footprint_m.x() > 0) opt.target.wedge_footprint_m = r.wedge_footprint_m;
   opt.rig_start_deg = r.rig_start_deg;
   if (!r.arm_start_deg.empty()) opt.arm.initial_joints_deg = r.arm_start_deg;
   const NoiseSpec& n = r.scenario.noise;

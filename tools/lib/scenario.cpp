@@ -45,7 +45,7 @@ const std::set<std::string>& known_keys() {
       "name",          "category",      "setting",   "target",
       "rig_start_deg", "noise",         "runs",      "seed",
       "on_wedge",      "wedge_angle_deg", "time_limit_s", "random_from",
-      "random_rig_offset_deg", "arm_start_deg"};
+      "random_rig_offset_deg", "arm_start_deg", "wedge_footprint_m"};
   return keys;
 }
 
@@ -186,6 +186,25 @@ void read_fields(const YAML::Node& m, Problems& p, Scenario* s, bool is_defaults
         } else {
           s->wedge_angle_deg = d;
         }
+      }
+    } else if (key == "wedge_footprint_m") {
+      const char* expected = "'wedge_footprint_m' must be two lengths [along the rise, across] in metres, "
+                             "each from 0.09 to 1 (expected e.g. wedge_footprint_m: [0.10, 0.16])";
+      bool ok = v.IsSequence() && v.size() == 2;
+      Eigen::Vector2d f = Eigen::Vector2d::Zero();
+      for (std::size_t i = 0; ok && i < 2; ++i) {
+        double d = 0;
+        try {
+          ok = v[i].IsScalar() && (d = v[i].as<double>(), std::isfinite(d)) && d >= 0.09 && d <= 1.0;
+        } catch (const YAML::Exception&) {
+          ok = false;
+        }
+        f[static_cast<Eigen::Index>(i)] = d;
+      }
+      if (ok) {
+        s->wedge_footprint_m = f;
+      } else {
+        p.add(v.Mark(), expected);
       }
     } else if (key == "time_limit_s") {
       double d = 0;
@@ -386,6 +405,7 @@ ResolvedScenario resolve_scenario(const ScenarioFile& file, const Scenario& scen
   r.target = scenario.target;
   r.on_wedge = scenario.on_wedge;
   r.wedge_angle_deg = scenario.on_wedge ? scenario.wedge_angle_deg : 0.0;
+  r.wedge_footprint_m = scenario.wedge_footprint_m;
   r.rig_start_deg = scenario.rig_start_deg;
   r.arm_start_deg = scenario.arm_start_deg;
   if (scenario.random_from.empty()) return r;
@@ -406,6 +426,7 @@ ResolvedScenario resolve_scenario(const ScenarioFile& file, const Scenario& scen
   if (!src->arm_start_deg.empty()) r.arm_start_deg = src->arm_start_deg;
   r.on_wedge = src->on_wedge;
   r.wedge_angle_deg = src->on_wedge ? src->wedge_angle_deg : 0.0;
+  r.wedge_footprint_m = src->wedge_footprint_m;
   // The source row's placement is relative to the arm at the source row's
   // rig start; carry it around the pivot so that it sits offset_deg away from
   // where this row's rig starts.

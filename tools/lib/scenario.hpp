@@ -10,6 +10,7 @@
 //       target: {position_m: [0.62, 0.0, 0.0], rpy_deg: [0, 25, 0]}
 //       on_wedge: true            # the target rests on a wedge it falls off if pushed
 //       wedge_angle_deg: 25
+//       wedge_footprint_m: [0.10, 0.16]  # wedge length along the rise, width (default: the world's)
 //       rig_start_deg: 3.0
 //       arm_start_deg: [81.3, 0, -81.3, -81.3, 0, 81.3]   # search pose (default: the world's)
 //       noise: ideal              # or hardware_like, or {profile: hardware_like, term: value, ...}
@@ -67,6 +68,8 @@ struct Scenario {
   std::uint64_t seed = 1;
   bool on_wedge = false;
   double wedge_angle_deg = 25.0;
+  // The wedge's footprint (length along the rise, width); zero: the world's.
+  Eigen::Vector2d wedge_footprint_m = Eigen::Vector2d::Zero();
   double time_limit_s = 240.0;
   // The arm's joint angles at the start (the search pose); empty: the world's.
   std::vector<double> arm_start_deg;
@@ -93,6 +96,7 @@ struct ResolvedScenario {
   TargetPlacement target;
   bool on_wedge = false;
   double wedge_angle_deg = 0.0;
+  Eigen::Vector2d wedge_footprint_m = Eigen::Vector2d::Zero();  // zero: the world's
   double rig_start_deg = 0.0;
   std::vector<double> arm_start_deg;  // empty: the world's
   std::uint64_t seed = 1;
