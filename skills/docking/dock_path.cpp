@@ -174,6 +174,15 @@ std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin,
     return std::nullopt;
   }
   const std::size_t pre_index = up.size() - 1;
+  // A joint that turns all the way round read near +-pi may wrap to the
+  // other end (and its servo then turns the long way round): keep clear.
+  for (const Eigen::VectorXd& qa : up)
+    for (int j = 0; j < kin.dof(); ++j)
+      if (kin.lower()[j] <= -M_PI + 1e-6 && kin.upper()[j] >= M_PI - 1e-6 &&
+          std::abs(qa[j]) > M_PI - o.wrap_margin_rad) {
+        *why_not = fmt::format("approach: joint {} at {:.1f} deg, too near the +-180 deg wrap", j, qa[j] * 180 / M_PI);
+        return std::nullopt;
+      }
   // A corner past the end-dock face meets the target's dock plate when it
   // is nearer the plate than the face is: clearance + standoff must stay
   // above the margin all the way in.
@@ -193,21 +202,52 @@ std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin,
     return std::nullopt;
   }
   // Transit: joint space from now to the hover configuration, if the end
-  // dock keeps clear of the target's dock plane on the way.
-  const Eigen::VectorXd& q_hover = up.back();
-  const double jump = (q_hover - q_now).cwiseAbs().maxCoeff();
-  const int n = std::max(2, static_cast<int>(std::ceil(jump / 0.05)));
+  // dock keeps clear of the target (not below the pre-dock height within
+  // 80 mm of its axis) and the joints that turn all the way round keep off
+  // their +-pi wrap; otherwise through one via configuration, the shortest
+  // clear one of a fixed, seeded sample.
   const Eigen::Vector3d normal = target_dock.linear().col(2);
-  for (int i = 1; i <= n; ++i) {
-    const Eigen::VectorXd qi = q_now + (q_hover - q_now) * (static_cast<double>(i) / n);
-    const Eigen::Vector3d off = kin.end_dock(qi).translation() - target_dock.translation();
-    const double height = normal.dot(off);
-    const double lateral = (off - normal * height).norm();
-    if (height < o.standoff_m * 0.9 && lateral < 0.08) {
-      *why_not = "the joint-space transit would pass through the target";
+  const auto line_clear = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to,
+                              std::vector<Eigen::VectorXd>* out) {
+    const double jump = (to - from).cwiseAbs().maxCoeff();
+    const int n = std::max(2, static_cast<int>(std::ceil(jump / 0.05)));
+    for (int i = 1; i <= n; ++i) {
+      const Eigen::VectorXd qi = from + (to - from) * (static_cast<double>(i) / n);
+      const Eigen::Vector3d off = kin.end_dock(qi).translation() - target_dock.translation();
+      const double height = normal.dot(off);
+      const double lateral = (off - normal * height).norm();
+      if (height < o.standoff_m * 0.9 && lateral < 0.08) return false;
+      if (out) out->push_back(qi);
+    }
+    return true;
+  };
+  const Eigen::VectorXd q_hover = up.back();
+  if (!line_clear(q_now, q_hover, nullptr)) {
+    std::mt19937_64 rng(0x7A5E17);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    Eigen::VectorXd via(kin.dof()), best_via;
+    double best_length = std::numeric_limits<double>::infinity();
+    for (int s = 0; s < o.transit_samples; ++s) {
+      for (int j = 0; j < kin.dof(); ++j) {
+        const double lo = std::max(kin.lower()[j], -M_PI + o.wrap_margin_rad);
+        const double hi = std::min(kin.upper()[j], M_PI - o.wrap_margin_rad);
+        via[j] = lo + (hi - lo) * unit(rng);
+      }
+      const double length = (via - q_now).cwiseAbs().maxCoeff() + (q_hover - via).cwiseAbs().maxCoeff();
+      if (length >= best_length) continue;
+      if (line_clear(q_now, via, nullptr) && line_clear(via, q_hover, nullptr)) {
+        best_length = length;
+        best_via = via;
+      }
+    }
+    if (best_via.size() == 0) {
+      *why_not = "the joint-space transit would pass through the target (directly and via every sampled point)";
       return std::nullopt;
     }
-    path.transit.push_back(qi);
+    line_clear(q_now, best_via, &path.transit);
+    line_clear(best_via, q_hover, &path.transit);
+  } else {
+    line_clear(q_now, q_hover, &path.transit);
   }
   for (std::size_t i = up.size() - 1; i > pre_index; --i) path.transit.push_back(up[i - 1]);
   for (std::size_t i = pre_index + 1; i-- > 0;) path.approach.push_back(up[i]);
@@ -215,6 +255,23 @@ std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin,
   path.dock_position_error_m = check.position_error_m;
   path.dock_angle_error_rad = check.rotation_error_rad;
   return path;
+}
+
+// Joint-space distance from the current joints; a joint that turns all the
+// way round (limits at +-pi) parked within 10 deg of +-pi counts as far: its
+// reading may wrap to the other end on the way (a full turn, or a servo
+// pulling the wrong way round); so does a joint within 3 deg of a hard stop.
+double configuration_cost(const world::kinematics::ChainKinematics& kin, const Eigen::VectorXd& q,
+                          const Eigen::VectorXd& q_now) {
+  double penalty = 0;
+  constexpr double kNear = 3 * M_PI / 180;
+  for (int j = 0; j < kin.dof(); ++j) {
+    const bool turns_round = kin.lower()[j] <= -M_PI + 1e-6 && kin.upper()[j] >= M_PI - 1e-6;
+    if (turns_round && std::abs(q[j]) > M_PI - 10 * M_PI / 180) penalty += 10.0;
+    // On a hard stop the joint cannot correct any error on that side.
+    if (!turns_round && (q[j] < kin.lower()[j] + kNear || q[j] > kin.upper()[j] - kNear)) penalty += 10.0;
+  }
+  return (q - q_now).norm() + penalty;
 }
 
 // Joint configurations that put the end dock at `dock`: the mission's solver
@@ -250,11 +307,15 @@ std::vector<Eigen::VectorXd> dock_configurations(const world::kinematics::ChainK
     for (int j = 0; j < kin.dof(); ++j) {
       const double lo = std::max(kin.lower()[j], -M_PI), hi = std::min(kin.upper()[j], M_PI);
       seed[j] = lo + (hi - lo) * unit(rng);
+      // Every other seed starts with the joints that turn all the way round
+      // (the rolls) at 0: the planar postures, where the pitch joints share
+      // one plane (how a SuperBot arm reaches straight down).
+      if (i % 2 == 0 && kin.lower()[j] <= -M_PI + 1e-6 && kin.upper()[j] >= M_PI - 1e-6) seed[j] = 0;
     }
     accept(tracker.solve(dock, seed));
   }
   std::sort(found.begin(), found.end(), [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-    return (a - q_now).norm() < (b - q_now).norm();
+    return configuration_cost(kin, a, q_now) < configuration_cost(kin, b, q_now);
   });
   return found;
 }
@@ -268,8 +329,9 @@ std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics&
                                        std::string* why_not) {
   std::optional<DockPath> best;
   double best_distance = std::numeric_limits<double>::infinity();
-  std::string last_why = "no twist tried";
-  constexpr int kCandidatesPerTwist = 6;  // bounds the planning time
+  std::string last_why = "no dock pose clear of the target";
+  double best_uncleared = -std::numeric_limits<double>::infinity();
+  const int kCandidatesPerTwist = o.candidates_per_twist;  // bounds the planning time
   for (int k = 0; k < std::max(1, o.twists); ++k) {
     const Pose dock = mated_pose(target_dock, k, o.twists);
     const Pose pre = along_axis(dock, target_dock, o.standoff_m);
@@ -284,8 +346,7 @@ std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics&
     for (const Eigen::VectorXd& q_dock : configs) {
       const double clearance = face_clearance(kin, chain, q_dock);
       if (clearance < o.min_face_clearance_m) {
-        last_why = fmt::format("twist {}: every dock pose puts the arm {:.1f} mm into the target (a box corner past "
-                               "the end-dock face)", k, -clearance * 1000);
+        best_uncleared = std::max(best_uncleared, clearance);
         continue;
       }
       if (tried++ >= kCandidatesPerTwist) break;
@@ -297,7 +358,7 @@ std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics&
       }
       path->solver = solver.name();
       // Prefer the dock pose nearest the current joints.
-      const double distance = (path->approach.back() - q_now).norm();
+      const double distance = configuration_cost(kin, path->approach.back(), q_now);
       if (distance < best_distance) {
         best_distance = distance;
         best = std::move(path);
@@ -305,7 +366,13 @@ std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics&
       break;  // the nearest workable configuration of this twist
     }
   }
-  if (!best && why_not) *why_not = last_why;
+  if (!best && why_not) {
+    *why_not = last_why;
+    if (best_uncleared > -std::numeric_limits<double>::infinity())
+      *why_not += fmt::format("; the other dock poses put the arm's last module {:.1f} mm or more past the end-dock "
+                              "face (into the target)",
+                              std::max(0.0, -best_uncleared) * 1000);
+  }
   return best;
 }
 

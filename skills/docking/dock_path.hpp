@@ -53,6 +53,9 @@ struct DockPathOptions {
   // Dock poses solved from this many seeds besides the current joints (a
   // fixed, seeded set): the clear one nearest the current joints wins.
   int dock_seeds = 24;
+  int transit_samples = 400;         // via configurations tried when the direct transit is blocked
+  int candidates_per_twist = 6;      // dock configurations tried per twist (planning time)
+  double wrap_margin_rad = 5 * M_PI / 180;  // joints that turn all the way round stay this far from +-pi
 };
 
 // A local IK solver for following a path: Levenberg-Marquardt from the

@@ -89,11 +89,38 @@ class Center final : public RobotAction {
     pd_.base_rad_s = a.literal<double>("pd_base_rad_s");
     pd_.sign = a.literal<int>("pd_sign") >= 0 ? 1 : -1;
     timeout_s_ = a.literal<double>("timeout_s");
+    aim_ = a.literal<std::string>("aim");
+    if (aim_ != "marker" && aim_ != "dock")
+      throw exec::BuildError("aim must be marker or dock (got '" + aim_ + "')");
   }
 
  private:
+  // Signed image-x error of the frame: the marker's, or (aim: dock) the
+  // target dock's centre seen through the tag (tag pose * the data sheet's
+  // dock-in-tag, projected), which puts the dock itself in the plane of the
+  // end dock. Frames without the tag use the marker and the last measured
+  // marker-to-dock offset.
+  double signed_error(Perception& p) {
+    const double marker = p.blob().signed_error_x_px();
+    if (aim_ != "dock") return marker;
+    const auto& tag = p.tag();
+    if (tag) {
+      const Eigen::Vector3d d = (tag->tag_in_camera * ctx_.target().dock_in_tag).translation();
+      if (d.z() > 1e-3) {
+        const double e = p.intrinsics().fx * d.x() / d.z();
+        if (std::isfinite(marker)) {
+          marker_to_dock_px_ = e - marker;
+          have_offset_ = true;
+        }
+        return e;
+      }
+    }
+    return std::isfinite(marker) && have_offset_ ? marker + marker_to_dock_px_ : marker;
+  }
+
   Status on_start() override {
     reset_tick();
+    have_offset_ = false;
     jump_controller_ = control::JumpCentring(jump_);
     pd_controller_ = control::PdCentring(pd_);
     last_sequence_ = ctx_.perception().frame_sequence();
@@ -106,7 +133,7 @@ class Center final : public RobotAction {
     if (p.frame_sequence() != last_sequence_) {
       last_sequence_ = p.frame_sequence();
       reading.fresh = true;
-      reading.signed_error_px = p.blob().signed_error_x_px();
+      reading.signed_error_px = signed_error(p);
       ctx_.last_blob_error_px = p.blob().error_px();
     }
     world::Robot& robot = ctx_.robot();
@@ -126,7 +153,7 @@ class Center final : public RobotAction {
     if (elapsed() > timeout_s_)
       return fail(codes::kNotCentred,
                   fmt::format("E = {:.1f} px > delta {} px after {} s ({} jumps, v_f {:.1f} rad/s)",
-                              p.blob().error_px(), jump_.delta_px, timeout_s_, jump_controller_.jumps(),
+                              std::abs(signed_error(p)), jump_.delta_px, timeout_s_, jump_controller_.jumps(),
                               jump_controller_.v_f()));
     return Status::kRunning;
   }
@@ -138,6 +165,9 @@ class Center final : public RobotAction {
   control::PdCentring pd_controller_;
   double timeout_s_ = 120;
   std::uint64_t last_sequence_ = 0;
+  std::string aim_ = "marker";
+  double marker_to_dock_px_ = 0;
+  bool have_offset_ = false;
 };
 
 // Where the marker should appear given the located target and the arm's
@@ -240,6 +270,10 @@ void register_centring_nodes(exec::Registry& r, SkillContext& ctx) {
       .one_of({"jump", "pd"})
       .input<double>("delta_px", 12.0, "centred when E <= delta_px")
       .greater_than(0)
+      .input<std::string>("aim", "marker",
+                          "marker (the paper's E) or dock: the target dock's centre seen through its tag "
+                          "(the marker when the tag is not seen), so the dock lands in the end dock's plane")
+      .one_of({"marker", "dock"})
       .input<double>("v_f_rad_s", 2.0, "first jump (the paper starts at 1)")
       .greater_than(0)
       .input<double>("v_f_growth_rad_s", 1.0, "added to v_f when a jump made no progress (line 7)")

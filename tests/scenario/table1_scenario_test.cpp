@@ -74,7 +74,11 @@ TEST_P(TableOneRow, DocksLiftsAndHoldsIdeal) {
 INSTANTIATE_TEST_SUITE_P(Ideal, TableOneRow,
                          ::testing::Values(Row{"C-1 near", 1001}, Row{"C-1 near", 1002}, Row{"C-1 far", 2001},
                                            Row{"C-1 far", 2002}, Row{"C-2 left", 3001}, Row{"C-2 left", 3002},
-                                           Row{"C-2 right", 4001}, Row{"C-2 right", 4002}),
+                                           Row{"C-2 right", 4001}, Row{"C-2 right", 4002},
+                                           // C-3: the 25 deg wedges (placements with a clear mating pose)
+                                           Row{"C-3 back", 5001}, Row{"C-3 front", 6001}, Row{"C-3 left", 7001},
+                                           Row{"C-3 right", 8001},
+                                           Row{"C-4", 9003}),  // drawn from C-3 right, full circular search
                          [](const auto& info) {
                            std::string n = std::string(info.param.scenario) + "_" + std::to_string(info.param.seed);
                            for (char& c : n)

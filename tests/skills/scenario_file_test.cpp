@@ -114,6 +114,34 @@ TEST(ScenarioFile, ErrorsCarryFileLineColumn) {
             0u);
 }
 
+TEST(ScenarioFile, WedgeFootprintIsReadCarriedIntoDrawsAndChecked) {
+  const ScenarioFile f = parse_scenario_text(R"(scenarios:
+  - name: w
+    category: C-3
+    target: {position_m: [0.6, 0, 0]}
+    on_wedge: true
+    wedge_footprint_m: [0.10, 0.16]
+  - name: r
+    category: C-4
+    random_from: [w]
+)",
+                                             "s.yaml");
+  EXPECT_DOUBLE_EQ(f.scenarios[0].wedge_footprint_m.x(), 0.10);
+  EXPECT_DOUBLE_EQ(f.scenarios[0].wedge_footprint_m.y(), 0.16);
+  EXPECT_DOUBLE_EQ(resolve_scenario(f, f.scenarios[0], 1).wedge_footprint_m.x(), 0.10);
+  // A random row takes the wedge of the row it drew from.
+  EXPECT_DOUBLE_EQ(resolve_scenario(f, f.scenarios[1], 3).wedge_footprint_m.y(), 0.16);
+  const std::string expected =
+      "'wedge_footprint_m' must be two lengths [along the rise, across] in metres, each from 0.09 to 1 "
+      "(expected e.g. wedge_footprint_m: [0.10, 0.16])";
+  EXPECT_EQ(error_of("scenarios:\n  - name: a\n    category: C-3\n    wedge_footprint_m: [0.1]\n"),
+            "s.yaml:4:24: " + expected);
+  EXPECT_EQ(error_of("scenarios:\n  - name: a\n    category: C-3\n    wedge_footprint_m: [0.05, 0.2]\n"),
+            "s.yaml:4:24: " + expected);
+  EXPECT_EQ(error_of("scenarios:\n  - name: a\n    category: C-3\n    wedge_footprint_m: [x, 0.2]\n"),
+            "s.yaml:4:24: " + expected);
+}
+
 TEST(ScenarioFile, EveryProblemIsReported) {
   const std::string e = error_of(
       "scenarios:\n  - name: a\n    category: C-1\n    runs: -1\n    seed: x\n    noise: [1]\n");
