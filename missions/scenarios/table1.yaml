@@ -33,10 +33,21 @@
 #        rig has to turn both ways (wheel jumps up and down).
 #   C-3: on a 25 deg wedge (it falls off if pushed), its dock tilted 25 deg,
 #        on the reachable sphere: back = tilted towards the pivot (dock at
-#        radius 0.56), front = away from it (dock at 0.44, the camera looks
+#        radius 0.585), front = away from it (dock at 0.415, the camera looks
 #        from the inside), left/right = tilted along the orbit (radius 0.50).
-#        The target stands mid-slope, its dock 0.168 sin 25 = 0.071 m from the
-#        wedge centre along the tilt; the slope rises along the wedge's yaw.
+#        The target stands mid-slope on a short wedge (0.10 m along the rise,
+#        so its dock centre is 0.17 m over the table), its dock 0.168 sin 25 =
+#        0.071 m from the wedge centre along the tilt; the slope rises along
+#        the wedge's yaw.
+#        Why these placements: the last module's half next to its end pitch
+#        joint is 84 mm wide and ends 21 mm behind the end-dock face, so past
+#        30 deg on that joint a corner of it stands beyond the face and meets
+#        the target's dock plate before the docks meet. At the first C-3
+#        placements (docks 0.06 m in/out, 0.199 m up) every mating pose needed
+#        that joint at 37 deg; here a mating pose with 12 mm (back/front) to
+#        21 mm (left/right) of clearance exists and the straight approach
+#        keeps it (the planner checks every approach waypoint and refuses a
+#        dock pose without clearance as ik_unreachable).
 #   C-4: a placement drawn per seed from the eight rows, carried round the
 #        pivot 40..320 deg away from the rig: the complete circular search
 #        (default direction) before the docking.
