@@ -65,12 +65,20 @@ std::vector<std::string> TraceRecorder::lines_for(const std::string& label) cons
 
 namespace {
 
-std::string status_text(const Node& n) {
-  if (n.halted()) return "HALTED";
-  std::string s(to_string(n.last_status()));
-  if (n.last_status() == Status::kFailure && !n.failure().empty()) {
-    s += " " + n.failure().code;
-    if (!n.failure().message.empty() && n.failure().node == n.path()) s += ": " + n.failure().message;
+// A node's status as shown: its own, or the recorded run's when given.
+TraceStatus shown(const Node& n, const TraceStatuses* statuses) {
+  if (!statuses) return {n.last_status(), n.halted(), n.failure(), 0};
+  const auto it = statuses->find(n.path());
+  return it == statuses->end() ? TraceStatus{} : it->second;
+}
+
+std::string status_text(const Node& n, const TraceStatuses* statuses = nullptr) {
+  const TraceStatus st = shown(n, statuses);
+  if (st.halted) return "HALTED";
+  std::string s(to_string(st.status));
+  if (st.status == Status::kFailure && !st.reason.empty()) {
+    s += " " + st.reason.code;
+    if (!st.reason.message.empty() && st.reason.node == n.path()) s += ": " + st.reason.message;
   }
   return s;
 }
@@ -90,14 +98,57 @@ void collect(const Node& n, const std::string& prefix, const std::string& child_
 
 }  // namespace
 
-std::string render_ascii(const Node& root) {
+namespace {
+std::string ascii(const Node& root, const TraceStatuses* statuses) {
   std::vector<std::pair<std::string, const Node*>> rows;
   collect(root, "", "", rows);
   std::size_t width = 0;
   for (const auto& [t, n] : rows) width = std::max(width, t.size());
   std::string out;
   for (const auto& [t, n] : rows)
-    out += fmt::format("{:<{}}  {}\n", t, width, status_text(*n));
+    out += fmt::format("{:<{}}  {}\n", t, width, status_text(*n, statuses));
+  return out;
+}
+}  // namespace
+
+std::string render_ascii(const Node& root) { return ascii(root, nullptr); }
+std::string render_ascii(const Node& root, const TraceStatuses& statuses) { return ascii(root, &statuses); }
+
+TraceStatuses read_trace_statuses(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the trace (expected a trace.jsonl from dock6d run)");
+  TraceStatuses out;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.empty()) continue;
+    const auto bad = [&](const std::string& what) {
+      return std::runtime_error(fmt::format("{}:{}:1: {} (expected a trace event such as "
+                                            "{{\"t\":1.5,\"node\":\"/sequence\",\"status\":\"SUCCESS\"}})",
+                                            path, number, what));
+    };
+    nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) throw bad("not a JSON object");
+    if (!j.contains("node") || !j["node"].is_string() || !j.contains("status") || !j["status"].is_string())
+      throw bad("no \"node\" and \"status\" strings");
+    TraceStatus st;
+    const std::string status = j["status"].get<std::string>();
+    if (status == "SUCCESS") st.status = Status::kSuccess;
+    else if (status == "FAILURE") st.status = Status::kFailure;
+    else if (status == "RUNNING") st.status = Status::kRunning;
+    else if (status == "IDLE") st.status = Status::kIdle;
+    else throw bad("unknown status '" + status + "'");
+    st.halted = j.value("halted", false);
+    if (j.contains("t") && j["t"].is_number()) st.t_s = j["t"].get<double>();
+    if (j.contains("reason") && j["reason"].is_object()) {
+      const auto& r = j["reason"];
+      st.reason.code = r.value("code", "");
+      st.reason.message = r.value("message", "");
+      st.reason.node = r.value("node", "");
+    }
+    out[j["node"].get<std::string>()] = std::move(st);
+  }
   return out;
 }
 
@@ -112,34 +163,35 @@ std::string dot_escape(const std::string& s) {
   return out;
 }
 
-void dot_nodes(const Node& n, int& next, std::string& out) {
+void dot_nodes(const Node& n, int& next, std::string& out, const TraceStatuses* statuses) {
   const int id = next++;
   const char* fill = "white";
-  switch (n.last_status()) {
+  const TraceStatus st = shown(n, statuses);
+  switch (st.status) {
     case Status::kSuccess: fill = "palegreen"; break;
     case Status::kFailure: fill = "salmon"; break;
     case Status::kRunning: fill = "lightyellow"; break;
     case Status::kIdle: break;
   }
-  if (n.halted()) fill = "lightgrey";
+  if (st.halted) fill = "lightgrey";
   std::string label = n.label();
   if (!n.summary().empty()) label += "\\n" + dot_escape(n.summary());
   out += fmt::format("  n{} [label=\"{}\\n{}\", fillcolor={}];\n", id, label,
-                     dot_escape(status_text(n)), fill);
+                     dot_escape(status_text(n, statuses)), fill);
   for (const auto& c : n.children()) {
     const int child = next;
-    dot_nodes(*c, next, out);
+    dot_nodes(*c, next, out, statuses);
     out += fmt::format("  n{} -> n{};\n", id, child);
   }
 }
 
 }  // namespace
 
-std::string render_dot(const Node& root, const std::string& title) {
+std::string render_dot(const Node& root, const std::string& title, const TraceStatuses* statuses) {
   std::string out = fmt::format("digraph \"{}\" {{\n", dot_escape(title));
   out += "  node [shape=box, style=\"rounded,filled\", fontname=\"Helvetica\"];\n";
   int next = 0;
-  dot_nodes(root, next, out);
+  dot_nodes(root, next, out, statuses);
   out += "}\n";
   return out;
 }

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <fstream>
+#include <map>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -65,13 +66,29 @@ class TraceRecorder final : public TraceSink {
   std::vector<Entry> entries_;
 };
 
+// The last event of every node in a JSONL trace (what `dock6d tree
+// --trace` shows): node path -> its last status, halt and failure reason.
+struct TraceStatus {
+  Status status = Status::kIdle;
+  bool halted = false;
+  FailureReason reason;
+  double t_s = 0;
+};
+using TraceStatuses = std::map<std::string, TraceStatus>;
+// Reads a trace.jsonl. Throws std::runtime_error naming the file and line
+// of a line that is not a trace event.
+TraceStatuses read_trace_statuses(const std::string& path);
+
 // The tree as indented ASCII, one node a line with its parameters and last status:
 //   sequence                       FAILURE target_lost
 //   |-- wait[0] duration_s=1       SUCCESS
 //   `-- fail[1] code=target_lost   FAILURE target_lost: tag lost
 std::string render_ascii(const Node& root);
+// The same with the statuses of a recorded run (nodes not in it: IDLE).
+std::string render_ascii(const Node& root, const TraceStatuses& statuses);
 
 // The tree as a Graphviz digraph, nodes coloured by their last status.
-std::string render_dot(const Node& root, const std::string& title = "mission");
+std::string render_dot(const Node& root, const std::string& title = "mission",
+                       const TraceStatuses* statuses = nullptr);
 
 }  // namespace dock6d::exec

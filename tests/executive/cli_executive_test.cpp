@@ -108,6 +108,11 @@ TEST(RunCommand, RunsTheDemoAndWritesItsResults) {
   const std::string trace = read(out / "trace.jsonl");
   EXPECT_EQ(trace.rfind(R"({"t":0,"node":"/sequence/log[0]","status":"SUCCESS"})", 0), 0u) << trace;
   EXPECT_NE(read(out / "tree.txt").find("SUCCESS"), std::string::npos);
+  // `dock6d tree --trace` shows the run's statuses: what tree.txt holds.
+  const Ran replay = dock6d("tree " + kDemo + " --trace " + (out / "trace.jsonl").string());
+  EXPECT_EQ(replay.code, 0) << replay.out;
+  EXPECT_EQ(replay.out, read(out / "tree.txt"));
+  EXPECT_EQ(dock6d("tree " + kDemo + " --trace " + (out / "summary.json").string()).code, 2);
   // Deterministic: a second run writes the same trace, byte for byte.
   const fs::path again = temp_dir("again");
   EXPECT_EQ(dock6d("run " + kDemo + " --out " + again.string()).code, 0);

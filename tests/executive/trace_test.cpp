@@ -2,6 +2,7 @@
 // ASCII and DOT views.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <sstream>
 
 #include "executive/loader.hpp"
@@ -77,6 +78,49 @@ tree:
             std::string::npos)
       << dot;
   EXPECT_NE(dot.find("fillcolor=lightgrey"), std::string::npos);  // the halted wait
+}
+
+// `dock6d tree --trace`: the statuses read back from a trace.jsonl, shown
+// on a freshly loaded tree that never ran, match the view of the tree that did.
+TEST(Trace, ATraceFileReplaysOntoAFreshTree) {
+  Registry r;
+  register_builtin_nodes(r);
+  const char* text = R"(mission: t
+tick_period_s: 0.25
+tree:
+  parallel:
+    - wait: {duration_s: 10}
+    - sequence:
+        - wait: {duration_s: 0.25}
+        - fail: {code: target_lost, message: "gone"}
+)";
+  LoadResult ran = load_mission_text(text, "t.yaml", r);
+  ASSERT_TRUE(ran.ok()) << ran.report();
+  const std::string path = ::testing::TempDir() + "/replay_trace.jsonl";
+  {
+    JsonlTraceFile file(path);
+    ASSERT_TRUE(file.is_open());
+    ran.tree->context().add_sink(&file);
+    run_simulated(*ran.tree);
+  }
+  const TraceStatuses statuses = read_trace_statuses(path);
+  EXPECT_EQ(statuses.at("/parallel/sequence[1]/fail[1]").reason.code, "target_lost");
+  EXPECT_TRUE(statuses.at("/parallel/wait[0]").halted);
+  LoadResult fresh = load_mission_text(text, "t.yaml", r);
+  ASSERT_TRUE(fresh.ok());
+  EXPECT_NE(render_ascii(fresh.tree->root()), render_ascii(ran.tree->root()));  // all IDLE
+  EXPECT_EQ(render_ascii(fresh.tree->root(), statuses), render_ascii(ran.tree->root()));
+  EXPECT_NE(render_dot(fresh.tree->root(), "t", &statuses).find("fillcolor=salmon"), std::string::npos);
+  // Not a trace: file:line:1 and what was expected.
+  const std::string bad = ::testing::TempDir() + "/bad_trace.jsonl";
+  { std::ofstream(bad) << R"({"t":0,"node":"/a","status":"SUCCESS"})" << "\n" << "oops\n"; }
+  try {
+    read_trace_statuses(bad);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(bad + ":2:1: not a JSON object (expected a trace event", 0), 0u) << e.what();
+  }
+  EXPECT_THROW(read_trace_statuses(::testing::TempDir() + "/no_such_trace.jsonl"), std::runtime_error);
 }
 
 }  // namespace
