@@ -327,6 +327,12 @@ std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics&
                                        plan::IkSolver& tracker, const Pose& target_dock,
                                        const Eigen::VectorXd& q_now, const DockPathOptions& o,
                                        std::string* why_not) {
+  if (q_now.size() != kin.dof() || !q_now.allFinite() || !target_dock.matrix().allFinite()) {
+    if (why_not)
+      *why_not = fmt::format("invalid input: {} joint values for a {}-joint arm (or a non-finite target)",
+                             q_now.size(), kin.dof());
+    return std::nullopt;
+  }
   std::optional<DockPath> best;
   double best_distance = std::numeric_limits<double>::infinity();
   std::string last_why = "no dock pose clear of the target";

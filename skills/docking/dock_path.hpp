@@ -7,16 +7,21 @@
 //   pre-dock (standoff out along the target's normal n):  pre = dock + standoff n
 //   hover (higher up the same axis):                      hover = dock + hover n
 //
-// Transit: Cartesian interpolation (position linear, rotation slerp) from
-// the current end-dock pose to the hover pose, then down the axis to the
-// pre-dock pose; approach: the pre-dock pose to the dock pose (plus a little
-// overtravel so the faces press together) in approach_step_m steps. Every
-// waypoint is an IK solve seeded with the previous waypoint's joints, so the
-// path stays on one branch; a joint jump larger than max_joint_jump_rad
-// between waypoints is refused. The dock poses themselves are solved with
-// the named solver (the mission's choice: fast, pso, pso_paper) and
-// refined with the fast solver. The genderless SINGO dock mates at any of
-// `twists` turns about its axis: each is tried, the closest in joint space wins.
+// Dock poses: for each of the dock's `twists` turns about its axis (the
+// genderless SINGO dock mates at any), the mission's solver (fast, pso,
+// pso_paper) from the current joints plus the tracker from a fixed set of
+// seeds (half of them with the rolls at 0: the planar postures) give the
+// candidate configurations; those whose last module would stand past the
+// end-dock face (face_clearance) are refused, the rest are tried nearest
+// first (joints within 3 deg of a hard stop or 10 deg of a roll's +-180 deg
+// wrap count as far). Approach: from the dock configuration back up the
+// axis to the pre-dock and hover poses, each waypoint an IK solve seeded
+// with the one before (one branch; a joint jump over max_joint_jump_rad is
+// refused; the last module keeps clear of the target all the way; no roll
+// near its wrap). Transit: a joint-space line from the current joints to
+// the hover configuration if the end dock keeps out of the target (not
+// below the pre-dock height within 80 mm of its axis), otherwise through
+// the shortest clear via configuration of a fixed, seeded sample.
 #pragma once
 
 #include <memory>
