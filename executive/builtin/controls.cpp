@@ -7,108 +7,85 @@
 namespace dock6d::exec {
 namespace {
 
-// Ticks children in order, resuming at the RUNNING one; fails at the first FAILURE.
-class Sequence final : public Node {
+// Sequence (kStop = FAILURE) and fallback (kStop = SUCCESS) share one shape:
+// the first child that ends in kStop ends the node (a sequence fails with
+// that child's reason, a fallback succeeds); when every child ended the
+// other way, the node ends the other way (a sequence succeeds, a fallback
+// fails with the last child's reason).
+template <Status kStop>
+class InOrder : public Node {
  public:
   using Node::Node;
 
+ protected:
+  // The node's status once `child` ended in kStop (stopped) or all ended.
+  Status finish(std::size_t child, bool stopped) {
+    if ((kStop == Status::kSuccess) == stopped) return Status::kSuccess;
+    return fail(children_.empty() ? FailureReason{} : children_[child]->failure());
+  }
+  std::size_t last() const { return children_.empty() ? 0 : children_.size() - 1; }
+};
+
+// Ticks children in order, resuming at the RUNNING one.
+template <Status kStop>
+class Ordered final : public InOrder<kStop> {
+ public:
+  using InOrder<kStop>::InOrder;
+
  private:
   Status on_tick() override {
-    const std::size_t n = children_.size();
-    while (current_ < n) {
-      const Status s = children_[current_]->tick();
+    const auto& kids = this->children();
+    while (current_ < kids.size()) {
+      const Status s = kids[current_]->tick();
       if (s == Status::kRunning) return s;
-      if (s == Status::kFailure) {
-        const std::size_t failed = current_;
+      if (s == kStop) {
+        const std::size_t stopped_at = current_;
         reset();
-        return fail(children_[failed]->failure());
+        return this->finish(stopped_at, true);
       }
       ++current_;
     }
     reset();
-    return Status::kSuccess;
+    return this->finish(this->last(), false);
   }
   void on_halt() override { reset(); }
   void reset() {
-    halt_children();
+    this->halt_children();
     current_ = 0;
   }
   std::size_t current_ = 0;
 };
 
-// Ticks every child from the first each tick; a child going RUNNING halts the ones after it.
-class ReactiveSequence final : public Node {
+// Ticks every child from the first each tick; a child going RUNNING halts
+// the ones after it.
+template <Status kStop>
+class Reactive final : public InOrder<kStop> {
  public:
-  using Node::Node;
+  using InOrder<kStop>::InOrder;
 
  private:
   Status on_tick() override {
-    const std::size_t n = children_.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Status s = children_[i]->tick();
+    const auto& kids = this->children();
+    for (std::size_t i = 0; i < kids.size(); ++i) {
+      const Status s = kids[i]->tick();
       if (s == Status::kRunning) {
-        halt_children(i + 1);
+        this->halt_children(i + 1);
         return s;
       }
-      if (s == Status::kFailure) {
-        halt_children();
-        return fail(children_[i]->failure());
+      if (s == kStop) {
+        this->halt_children();
+        return this->finish(i, true);
       }
     }
-    halt_children();
-    return Status::kSuccess;
+    this->halt_children();
+    return this->finish(this->last(), false);
   }
 };
 
-class Fallback final : public Node {
- public:
-  using Node::Node;
-
- private:
-  Status on_tick() override {
-    const std::size_t n = children_.size();
-    while (current_ < n) {
-      const Status s = children_[current_]->tick();
-      if (s == Status::kRunning) return s;
-      if (s == Status::kSuccess) {
-        reset();
-        return s;
-      }
-      ++current_;
-    }
-    reset();
-    return fail(children_.back()->failure());
-  }
-  void on_halt() override { reset(); }
-  void reset() {
-    halt_children();
-    current_ = 0;
-  }
-  std::size_t current_ = 0;
-};
-
-class ReactiveFallback final : public Node {
- public:
-  using Node::Node;
-
- private:
-  Status on_tick() override {
-    const std::size_t n = children_.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Status s = children_[i]->tick();
-      if (s == Status::kRunning) {
-        halt_children(i + 1);
-        return s;
-      }
-      if (s == Status::kSuccess) {
-        halt_children();
-        return s;
-      }
-    }
-    halt_children();
-    return fail(children_.back()->failure());
-  }
-};
+using Sequence = Ordered<Status::kFailure>;
+using Fallback = Ordered<Status::kSuccess>;
+using ReactiveSequence = Reactive<Status::kFailure>;
+using ReactiveFallback = Reactive<Status::kSuccess>;
 
 // Ticks all unfinished children each tick; SUCCESS once success_threshold
 // succeeded, FAILURE once failure_threshold failed (or success became

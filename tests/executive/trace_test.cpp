@@ -27,6 +27,17 @@ std::string run_to_jsonl(const std::string& path) {
   return out.str();
 }
 
+// A parallel whose second branch fails (halting the first).
+const char* kParallelFail = R"(mission: t
+tick_period_s: 0.25
+tree:
+  parallel:
+    - wait: {duration_s: 10}
+    - sequence:
+        - wait: {duration_s: 0.25}
+        - fail: {code: target_lost, message: "tag \"3\" gone"}
+)";
+
 TEST(Trace, TwoRunsOfTheDemoWriteTheSameBytes) {
   const std::string a = run_to_jsonl(kDemo);
   const std::string b = run_to_jsonl(kDemo);
@@ -37,16 +48,7 @@ TEST(Trace, TwoRunsOfTheDemoWriteTheSameBytes) {
 TEST(Trace, JsonLinesCarryTimeNodeStatusAndReason) {
   Registry r;
   register_builtin_nodes(r);
-  LoadResult loaded = load_mission_text(R"(mission: t
-tick_period_s: 0.25
-tree:
-  parallel:
-    - wait: {duration_s: 10}
-    - sequence:
-        - wait: {duration_s: 0.25}
-        - fail: {code: target_lost, message: "tag \"3\" gone"}
-)",
-                                        "t.yaml", r);
+  LoadResult loaded = load_mission_text(kParallelFail, "t.yaml", r);
   ASSERT_TRUE(loaded.ok()) << loaded.report();
   std::ostringstream out;
   JsonlTraceWriter writer(out);
@@ -85,15 +87,7 @@ tree:
 TEST(Trace, ATraceFileReplaysOntoAFreshTree) {
   Registry r;
   register_builtin_nodes(r);
-  const char* text = R"(mission: t
-tick_period_s: 0.25
-tree:
-  parallel:
-    - wait: {duration_s: 10}
-    - sequence:
-        - wait: {duration_s: 0.25}
-        - fail: {code: target_lost, message: "gone"}
-)";
+  const char* text = kParallelFail;
   LoadResult ran = load_mission_text(text, "t.yaml", r);
   ASSERT_TRUE(ran.ok()) << ran.report();
   const std::string path = ::testing::TempDir() + "/replay_trace.jsonl";
