@@ -3,10 +3,13 @@
 // interface only: encoders, joint commands, camera, dock latch and status.
 #include <fmt/format.h>
 
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "executive/registry.hpp"
 #include "skills/docking/dock_path.hpp"
+#include "skills/docking/view_pose.hpp"
 #include "skills/locate/locate.hpp"
 #include "skills/nodes/node_support.hpp"
 #include "skills/plan/ik_solver.hpp"
@@ -100,6 +103,7 @@ class Locate final : public RobotAction {
       return Status::kRunning;
     }
     out_.set(mean.mean);
+
     context().log("info", *this,
                   fmt::format("target dock {} ({} of {} samples, rms {:.2f} mm)", format_pose(mean.mean),
                               mean.inliers, mean.samples, mean.position_rms_m * 1000));
@@ -209,6 +213,124 @@ class Execute final : public RobotAction {
   WaypointFollower follower_;
 };
 
+// --- view_target ------------------------------------------------------------
+
+// Moves the arm to where its camera sees the tag from close by and near the
+// dock configuration, for a second, fine `locate`: either a pose looking
+// straight down the target dock's normal at the tag (skills/docking/
+// view_pose.hpp: several distances, spins about the optical axis, tilts) or
+// a waypoint of the planned transit that still sees it, whichever reachable
+// one is nearest the dock configuration in joint space. The sighting is
+// then taken with the arm and the rig much as they will be at the dock.
+class ViewTarget final : public RobotAction {
+ public:
+  ViewTarget(exec::NodeArgs& a, SkillContext& ctx)
+      : RobotAction(a, ctx), target_(a.input<Pose>("target")), path_(a.input<DockPath>("path")) {
+    distance_m_ = a.literal<double>("distance_m");
+    speed_ = a.literal<double>("speed_rad_s");
+    stall_s_ = a.literal<double>("stall_s");
+    timeout_s_ = a.literal<double>("timeout_s");
+    clearance_m_ = a.literal<double>("clearance_m");
+  }
+
+ private:
+  Status on_start() override {
+    reset_tick();
+    begin_tick();
+    world::Robot& robot = ctx_.robot();
+    const DockPath& p = path_.get();
+    const world::model::Chain& chain = robot.chain();
+    if (p.dof != chain.dof() || p.approach.empty())
+      return fail(codes::kIkUnreachable, "the path does not fit the arm");
+    const ChainKinematics& kin = kin_.get(chain);
+    const Pose target = target_.get();
+    const Eigen::Vector3d tag_in_dock = ctx_.target().dock_in_tag.inverse().translation();
+    auto tracker = docking::make_tracking_solver(kin);
+    const Eigen::VectorXd q_now = robot.joint_positions();
+    std::string why = "no pose that sees the tag is in reach";
+    const Eigen::VectorXd& q_dock = p.approach.back();
+    const Eigen::Vector3d normal = target.linear().col(2);
+    const world::CameraIntrinsics k = ctx_.perception().intrinsics();
+    const Pose tag_pose = target * ctx_.target().dock_in_tag.inverse();
+    const auto sees_tag = [&](const Eigen::VectorXd& q) {
+      return docking::tag_in_view(kin.camera(q), tag_pose, ctx_.target().tag_size_m, k.fx, k.fy, k.cx, k.cy,
+                                  k.width_px, k.height_px);
+    };
+    // Nearest the dock configuration: the joints (and the load on their
+    // gears) then change least between the sighting and the dock.
+    const auto cost = [&](const Eigen::VectorXd& q) { return (q - q_dock).norm(); };
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<Eigen::VectorXd> best_waypoints;
+    std::string chosen;
+    // (a) On the way: a transit waypoint that sees the tag (the transit is
+    // the planner's, checked clear of the target).
+    for (std::size_t i = 0; i < p.transit.size(); ++i) {
+      const double c = cost(p.transit[i]);
+      if (c >= best || !sees_tag(p.transit[i])) continue;
+      best = c;
+      best_waypoints.assign(p.transit.begin(), p.transit.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+      chosen = fmt::format("transit waypoint {} of {}", i + 1, p.transit.size());
+    }
+    // (b) Looking straight down the normal at the tag, from several
+    // distances, spun about the optical axis and tilted, in the planned
+    // mating orientation.
+    docking::ViewPoseOptions vo;
+    vo.distances_m = {distance_m_, distance_m_ + 0.02, distance_m_ + 0.04, distance_m_ + 0.06};
+    vo.spins = 24;
+    vo.tilts_rad = {0.0, 0.25, 0.45};
+    vo.tilt_azimuths = 6;
+    for (const Pose& view : docking::view_pose_candidates(target, p.dock.linear(), chain.camera_in_end_dock,
+                                                          tag_in_dock, vo)) {
+      // Solved from the pre-dock configuration, so the view pose is on the
+      // dock's branch. It need not be exact (the tag only has to be in
+      // view): a few mm and degrees off will do.
+      const plan::IkResult rv = tracker->solve(view, p.approach.front());
+      if (rv.position_error_m > 0.004 || rv.rotation_error_rad > 4 * M_PI / 180) continue;
+      const double c = cost(rv.q);
+      if (c >= best || !sees_tag(rv.q)) continue;
+      // Joint space from here, kept clear of the target.
+      std::vector<Eigen::VectorXd> waypoints;
+      const int n = std::max(2, static_cast<int>(std::ceil((rv.q - q_now).cwiseAbs().maxCoeff() / 0.05)));
+      bool clear = true;
+      for (int i = 1; i <= n && clear; ++i) {
+        const Eigen::VectorXd qi = q_now + (rv.q - q_now) * (static_cast<double>(i) / n);
+        const Eigen::Vector3d off = kin.end_dock(qi).translation() - target.translation();
+        const double height = normal.dot(off);
+        if (height < clearance_m_ && (off - normal * height).norm() < 0.1) clear = false;
+        waypoints.push_back(qi);
+      }
+      if (!clear) continue;
+      best = c;
+      best_waypoints = std::move(waypoints);
+      chosen = "view pose " + format_pose(view);
+    }
+    if (!best_waypoints.empty()) {
+      context().log("info", *this, fmt::format("{} ({:.2f} rad from the dock configuration)", chosen, best));
+      follower_.start(std::move(best_waypoints), speed_, 0.04, 0.008, stall_s_, robot.now());
+      return on_running();
+    }
+    return fail(codes::kIkUnreachable, why);
+  }
+  Status on_running() override {
+    begin_tick();
+    switch (follower_.step(ctx_.robot(), ctx_.robot().now())) {
+      case WaypointFollower::State::kArrived: return Status::kSuccess;
+      case WaypointFollower::State::kStalled:
+        return fail(codes::kArmStalled, fmt::format("no progress to the view pose ({:.3f} rad off)", follower_.error_rad()));
+      case WaypointFollower::State::kMoving: break;
+    }
+    if (elapsed() > timeout_s_) return fail(codes::kTimeout, "the move to the view pose took too long");
+    return Status::kRunning;
+  }
+  void on_halted() override { hold_here(ctx_.robot()); }
+
+  exec::Input<Pose> target_;
+  exec::Input<DockPath> path_;
+  double distance_m_ = 0.09, speed_ = 0.3, stall_s_ = 4, timeout_s_ = 60, clearance_m_ = 0.04;
+  WaypointFollower follower_;
+  KinematicsCache kin_;
+};
+
 // --- dock -------------------------------------------------------------------
 
 class Dock final : public RobotAction {
@@ -217,10 +339,13 @@ class Dock final : public RobotAction {
     speed_ = a.literal<double>("speed_rad_s");
     latch_timeout_s_ = a.literal<double>("latch_timeout_s");
     timeout_s_ = a.literal<double>("timeout_s");
+    search_m_ = a.literal<double>("search_m");
+    search_step_m_ = a.literal<double>("search_step_m");
+    search_lift_m_ = a.literal<double>("search_lift_m");
   }
 
  private:
-  enum class Phase { kApproach, kLatch, kBackOff };
+  enum class Phase { kApproach, kLatch, kSearch };
   Status on_start() override {
     reset_tick();
     begin_tick();
@@ -230,6 +355,7 @@ class Dock final : public RobotAction {
     if (ctx_.robot().dock_status().latched) return Status::kSuccess;
     follower_.start(p.approach, speed_, 0.02, 0.006, 2.0, ctx_.robot().now());
     phase_ = Phase::kApproach;
+    searched_ = false;
     return on_running();
   }
   Status on_running() override {
@@ -259,14 +385,88 @@ class Dock final : public RobotAction {
           context().log("info", *this, "latched");
           return Status::kSuccess;
         }
-        if (now - latch_start_s_ > latch_timeout_s_)
-          return miss(st.message.empty() ? "the latch did not close" : st.message);
+        if (now - latch_start_s_ > latch_timeout_s_) {
+          const std::string why = st.message.empty() ? "the latch did not close" : st.message;
+          if (search_m_ > 0 && !searched_ && start_search(why)) break;
+          return miss(why);
+        }
         break;
       }
-      case Phase::kBackOff:
+      case Phase::kSearch: {
+        // Latch whenever the docks touch; done when it holds.
+        if (robot.dock_status().contact) robot.command_latch(true);
+        const world::DockStatus st = robot.dock_status();
+        if (st.latched) {
+          context().log("info", *this, fmt::format("latched on the search, peck {} of {}",
+                                                   peck_of(follower_.index()), pecks_));
+          return Status::kSuccess;
+        }
+        const auto s = follower_.step(robot, now);
+        if (s == WaypointFollower::State::kArrived || s == WaypointFollower::State::kStalled)
+          return miss(fmt::format("{}; no capture in {} pecks over +-{:.0f} mm across the bar", first_miss_, pecks_,
+                                  search_m_ * 1000));
         break;
+      }
     }
     return Status::kRunning;
+  }
+  // The rig turns on its pivot while the arm moves (the joints' gear play
+  // shakes it loose), carrying the target across the bar (arm-base y) by an
+  // amount no sensor sees once the camera is this close. A peck search
+  // along that direction in the target's dock plane: lift search_lift_m,
+  // step search_step_m across, come down past the mating pose as the
+  // approach does, latch on contact; outwards to +search_m, then to -search_m.
+  bool start_search(const std::string& why) {
+    searched_ = true;
+    first_miss_ = why;
+    world::Robot& robot = ctx_.robot();
+    const DockPath& p = path_.get();
+    const ChainKinematics& kin = kin_.get(robot.chain());
+    auto tracker = docking::make_tracking_solver(kin);
+    const Eigen::Vector3d n = p.target_dock.linear().col(2);
+    Eigen::Vector3d across = Eigen::Vector3d::UnitY() - n * n.y();
+    if (across.norm() < 0.3) return false;  // the dock faces across the bar: no sweep direction in its plane
+    across.normalize();
+    const Pose down0 = kin.end_dock(p.approach.back());  // the approach's end, just past the mating pose
+    std::vector<double> offsets;
+    for (double d = search_step_m_; d <= search_m_ + 1e-9; d += search_step_m_) offsets.push_back(d);
+    for (double d = search_step_m_; d <= search_m_ + 1e-9; d += search_step_m_) offsets.push_back(-d);
+    std::vector<Eigen::VectorXd> waypoints;
+    peck_start_.clear();
+    Eigen::VectorXd q = p.approach.back();
+    Pose at = down0;
+    std::string why_not;
+    const auto go = [&](const Pose& to, double step) {
+      const int steps = std::max(1, static_cast<int>(std::ceil((to.translation() - at.translation()).norm() / step)));
+      const bool ok = docking::cartesian_segment(*tracker, at, to, steps, q, waypoints, 0.0015, 1.5 * M_PI / 180, 0.3,
+                                                 &why_not);
+      at = to;
+      return ok;
+    };
+    Pose up = down0;
+    up.translation() += n * search_lift_m_;
+    if (!go(up, 0.002)) return false;
+    for (double d : offsets) {
+      Pose above = up, down = down0;
+      above.translation() += across * d;
+      down.translation() += across * d;
+      if (!go(above, 0.003)) break;  // out of reach this way: the search ends here
+      peck_start_.push_back(waypoints.size());
+      if (!go(down, 0.002) || !go(above, 0.002)) break;
+    }
+    pecks_ = static_cast<int>(peck_start_.size());
+    if (pecks_ == 0) return false;
+    robot.command_latch(false);
+    follower_.start(std::move(waypoints), speed_, 0.02, 0.006, 3.0, robot.now());
+    phase_ = Phase::kSearch;
+    context().log("info", *this, fmt::format("{}: searching across the bar ({} pecks, {:.0f} mm apart)", why, pecks_,
+                                             search_step_m_ * 1000));
+    return true;
+  }
+  int peck_of(std::size_t waypoint) const {
+    int k = 0;
+    while (k < pecks_ && peck_start_[static_cast<std::size_t>(k)] <= waypoint) ++k;
+    return k;
   }
   Status miss(const std::string& why) {
     world::Robot& robot = ctx_.robot();
@@ -279,9 +479,15 @@ class Dock final : public RobotAction {
 
   exec::Input<DockPath> path_;
   double speed_ = 0.25, latch_timeout_s_ = 1.5, timeout_s_ = 40;
+  double search_m_ = 0, search_step_m_ = 0.004, search_lift_m_ = 0.003;
   double latch_start_s_ = 0;
   Phase phase_ = Phase::kApproach;
+  bool searched_ = false;
+  std::string first_miss_;
+  std::vector<std::size_t> peck_start_;
+  int pecks_ = 0;
   WaypointFollower follower_;
+  KinematicsCache kin_;
 };
 
 // --- lift -------------------------------------------------------------------
@@ -521,6 +727,23 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .input<double>("timeout_s", 60.0, "fail with timeout after this long")
             .greater_than(0)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Execute>(a, ctx); }));
+  r.add(exec::NodeType("view_target", exec::NodeKind::kAction,
+                       "Moves the arm so its camera looks straight down the target dock's normal at the tag "
+                       "from close by, in the planned mating orientation: a locate from there cancels the "
+                       "joints' gear play out of the final approach")
+            .input<Pose>("target", "the located target dock (arm-base frame)")
+            .input<DockPath>("path", "a path from plan_dock (its dock orientation and pre-dock joints)")
+            .input<double>("distance_m", 0.09, "camera to tag along the target's normal")
+            .greater_than(0.02)
+            .input<double>("speed_rad_s", 0.3, "joint speed (largest joint)")
+            .greater_than(0)
+            .input<double>("stall_s", 4.0, "fail with arm_stalled after this long without progress")
+            .greater_than(0)
+            .input<double>("timeout_s", 60.0, "fail with timeout after this long")
+            .greater_than(0)
+            .input<double>("clearance_m", 0.04, "the end dock stays this far out of the target's dock plane near it")
+            .at_least(0)
+            .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<ViewTarget>(a, ctx); }));
   r.add(exec::NodeType("dock", exec::NodeKind::kAction,
                        "Final approach along the dock axis, latch, verify; fails with dock_miss (and backs "
                        "out to the pre-dock pose) when the latch does not hold")
@@ -530,6 +753,14 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .input<double>("latch_timeout_s", 1.5, "wait this long for the latch")
             .greater_than(0)
             .input<double>("timeout_s", 40.0, "fail with timeout after this long")
+            .greater_than(0)
+            .input<double>("search_m", 0.0,
+                           "after a miss, peck for the capture envelope this far either way across the bar "
+                           "(arm-base y, in the target's dock plane), where the rig carries the target (0: off)")
+            .at_least(0)
+            .input<double>("search_step_m", 0.004, "peck spacing (the envelope is 4 mm)")
+            .greater_than(0)
+            .input<double>("search_lift_m", 0.003, "lift this far off the face between pecks")
             .greater_than(0)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Dock>(a, ctx); }));
   r.add(exec::NodeType("lift", exec::NodeKind::kAction,

@@ -27,8 +27,8 @@ const std::string kDock = std::string(DOCK6D_SOURCE_DIR) + "/missions/dock.yaml"
 const std::string kAggregate = std::string(DOCK6D_SOURCE_DIR) + "/missions/dock_and_aggregate.yaml";
 
 void script_all_success(MissionHarness& h) {
-  for (const char* t : {"stow", "search", "center", "locate", "plan_dock", "target_in_view", "execute", "dock",
-                        "lift", "aggregate"})
+  for (const char* t : {"stow", "search", "center", "locate", "plan_dock", "target_in_view", "view_target",
+                        "execute", "dock", "lift", "aggregate"})
     h.script(t, "SUCCESS");
 }
 
@@ -98,7 +98,7 @@ TEST(SkillNodes, EveryTypeDeclaresItsParameters) {
   exec::Registry r;
   skills::register_skill_nodes(r, skills::unbound_skill_context());
   const std::vector<std::string> expected = {"aggregate", "center",    "dock", "execute", "lift", "locate",
-                                             "plan_dock", "search", "stow", "target_in_view"};
+                                             "plan_dock", "search", "stow", "target_in_view", "view_target"};
   EXPECT_EQ(r.names(), expected);
   const exec::NodeType* center = r.find("center");
   ASSERT_NE(center, nullptr);

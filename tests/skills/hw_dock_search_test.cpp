@@ -1,0 +1,82 @@
+// The dock's capture search (skills/nodes/manipulation_nodes.cpp, `dock`
+// with search_m): under hardware_like noise the rig turns on its pivot while
+// the arm moves and carries the target across the bar, out of the 4 mm
+// capture envelope; the dock node then pecks across the bar and latches.
+// A seed that missed before the search (dock_miss, 13.6 mm lateral) docks,
+// lifts and holds with missions/dock.yaml, and says it latched on the search.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "tools/lib/results.hpp"
+
+namespace dock6d {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kSrc = DOCK6D_SOURCE_DIR;
+const std::string kBin = DOCK6D_BINARY;
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("dock6d_hw_" + std::to_string(getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+int run(const std::string& args, const fs::path& log) {
+  const int rc = std::system((kBin + " " + args + " > '" + log.string() + "' 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
+  const fs::path out = scratch("c1far_2001");
+  const int rc = run("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
+                         "/missions/scenarios/table1.yaml#C-1 far' --seed 2001 --out " + (out / "run").string(),
+                     out / "log.txt");
+  const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
+  const std::string log = read(out / "log.txt");
+  EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
+  EXPECT_EQ(s.status, "success") << s.failure_reason << ": " << s.failure_message;
+  EXPECT_TRUE(s.docked);
+  EXPECT_TRUE(s.lifted);
+  EXPECT_LT(s.dock_error_mm, 6.0);
+  // It was the search that found the envelope (the plain approach misses here).
+  EXPECT_NE(log.find("searching across the bar"), std::string::npos) << log;
+  EXPECT_NE(log.find("latched on the search"), std::string::npos) << log;
+}
+
+TEST(HwDockSearch, OffByDefault) {
+  // Without search_m the dock fails at once with dock_miss, as before.
+  const fs::path out = scratch("c1far_2001_nosearch");
+  std::string mission = read(kSrc + "/missions/dock.yaml");
+  const std::string key = ", search_m:";
+  const auto at = mission.find(key);
+  ASSERT_NE(at, std::string::npos) << "missions/dock.yaml no longer sets search_m";
+  mission.erase(at, mission.find('}', at) - at);
+  {
+    std::ofstream f(out / "dock.yaml");
+    f << mission;
+  }
+  run("run " + (out / "dock.yaml").string() + " --world " + kSrc +
+          "/missions/worlds/default.yaml --noise hardware_like --scenario '" + kSrc +
+          "/missions/scenarios/table1.yaml#C-1 far' --seed 2001 --out " + (out / "run").string(),
+      out / "log.txt");
+  const std::string log = read(out / "log.txt");
+  EXPECT_EQ(log.find("searching across the bar"), std::string::npos);
+  EXPECT_NE(log.find("dock_miss"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace dock6d
