@@ -21,7 +21,7 @@ tree:
             - search: {direction: 1}
             - center: {mode: jump, delta_px: 12}
             - locate: {out: coarse, samples: 6}
-            - plan_dock: {target: "{coarse}", out: coarse_path, solver: fast}
+            - plan_dock: {target: "{coarse}", out: coarse_path, solver: fast, max_position_error_m: 0.008, min_face_clearance_m: -0.005}
             # Look again from close by, near the dock configuration (the tag
             # straight down the camera, or the last transit waypoint that
             # still sees it), and plan from that sighting.

@@ -140,6 +140,7 @@ class PlanDock final : public exec::SyncActionNode {
     options_.overtravel_m = a.literal<double>("overtravel_m");
     options_.max_position_error_m = a.literal<double>("max_position_error_m");
     options_.twists = a.literal<int>("twists");
+    options_.min_face_clearance_m = a.literal<double>("min_face_clearance_m");
   }
 
  private:
@@ -342,6 +343,7 @@ class Dock final : public RobotAction {
     search_m_ = a.literal<double>("search_m");
     search_step_m_ = a.literal<double>("search_step_m");
     search_lift_m_ = a.literal<double>("search_lift_m");
+    search_speed_ = a.literal<double>("search_speed_rad_s");
   }
 
  private:
@@ -415,7 +417,7 @@ class Dock final : public RobotAction {
   // amount no sensor sees once the camera is this close. A peck search
   // along that direction in the target's dock plane: lift search_lift_m,
   // step search_step_m across, come down past the mating pose as the
-  // approach does, latch on contact; outwards to +search_m, then to -search_m.
+  // approach does, latch on contact; +-1, +-2, ... steps out to search_m.
   bool start_search(const std::string& why) {
     searched_ = true;
     first_miss_ = why;
@@ -428,9 +430,17 @@ class Dock final : public RobotAction {
     if (across.norm() < 0.3) return false;  // the dock faces across the bar: no sweep direction in its plane
     across.normalize();
     const Pose down0 = kin.end_dock(p.approach.back());  // the approach's end, just past the mating pose
-    std::vector<double> offsets;
-    for (double d = search_step_m_; d <= search_m_ + 1e-9; d += search_step_m_) offsets.push_back(d);
-    for (double d = search_step_m_; d <= search_m_ + 1e-9; d += search_step_m_) offsets.push_back(-d);
+    // Nearest first, either side in turn (which way the rig went is not
+    // known); a near miss may be off along the bar instead: half a step
+    // either way along it first.
+    std::vector<Eigen::Vector3d> moves;
+    const Eigen::Vector3d along = n.cross(across).normalized();
+    moves.push_back(along * (search_step_m_ / 2));
+    moves.push_back(-along * (search_step_m_ / 2));
+    for (double d = search_step_m_; d <= search_m_ + 1e-9; d += search_step_m_) {
+      moves.push_back(across * d);
+      moves.push_back(-across * d);
+    }
     std::vector<Eigen::VectorXd> waypoints;
     peck_start_.clear();
     Eigen::VectorXd q = p.approach.back();
@@ -446,18 +456,29 @@ class Dock final : public RobotAction {
     Pose up = down0;
     up.translation() += n * search_lift_m_;
     if (!go(up, 0.002)) return false;
-    for (double d : offsets) {
+    for (const Eigen::Vector3d& d : moves) {
       Pose above = up, down = down0;
-      above.translation() += across * d;
-      down.translation() += across * d;
-      if (!go(above, 0.003)) break;  // out of reach this way: the search ends here
-      peck_start_.push_back(waypoints.size());
-      if (!go(down, 0.002) || !go(above, 0.002)) break;
+      above.translation() += d;
+      down.translation() += d;
+      // A peck out of reach is skipped: back to where the last one ended.
+      const std::size_t size = waypoints.size();
+      const Eigen::VectorXd q_before = q;
+      const Pose at_before = at;
+      if (go(above, 0.003)) {
+        const std::size_t start = waypoints.size();
+        if (go(down, 0.002) && go(above, 0.002)) {
+          peck_start_.push_back(start);
+          continue;
+        }
+      }
+      waypoints.resize(size);
+      q = q_before;
+      at = at_before;
     }
     pecks_ = static_cast<int>(peck_start_.size());
     if (pecks_ == 0) return false;
     robot.command_latch(false);
-    follower_.start(std::move(waypoints), speed_, 0.02, 0.006, 3.0, robot.now());
+    follower_.start(std::move(waypoints), search_speed_, 0.02, 0.006, 3.0, robot.now());
     phase_ = Phase::kSearch;
     context().log("info", *this, fmt::format("{}: searching across the bar ({} pecks, {:.0f} mm apart)", why, pecks_,
                                              search_step_m_ * 1000));
@@ -479,7 +500,7 @@ class Dock final : public RobotAction {
 
   exec::Input<DockPath> path_;
   double speed_ = 0.25, latch_timeout_s_ = 1.5, timeout_s_ = 40;
-  double search_m_ = 0, search_step_m_ = 0.004, search_lift_m_ = 0.003;
+  double search_m_ = 0, search_step_m_ = 0.004, search_lift_m_ = 0.003, search_speed_ = 0.25;
   double latch_start_s_ = 0;
   Phase phase_ = Phase::kApproach;
   bool searched_ = false;
@@ -518,8 +539,20 @@ class Lift final : public RobotAction {
     const Eigen::Vector3d dir = out.z() >= 0.5 ? out : Eigen::Vector3d::UnitZ();
     std::vector<Eigen::VectorXd> waypoints;
     std::string why;
-    if (!docking::proximal_move(kin, robot.chain(), q, dir * (height_m_ / dir.z()), 0.005, waypoints, &why))
-      return fail(codes::kLiftFailed, "cannot lift: " + why);
+    if (!docking::proximal_move(kin, robot.chain(), q, dir * (height_m_ / dir.z()), 0.005, waypoints, &why)) {
+      // With every joint, the end dock keeping its orientation (a latch found
+      // by the capture search can leave the arm where the proximal joints
+      // alone do not reach).
+      waypoints.clear();
+      Pose to = from;
+      to.translation() += dir * (height_m_ / dir.z());
+      Eigen::VectorXd qq = q;
+      auto tracker = docking::make_tracking_solver(kin);
+      std::string why_all;
+      const int steps = std::max(2, static_cast<int>(std::ceil(height_m_ / dir.z() / 0.005)));
+      if (!docking::cartesian_segment(*tracker, from, to, steps, qq, waypoints, 0.004, 3 * M_PI / 180, 0.3, &why_all))
+        return fail(codes::kLiftFailed, "cannot lift: " + why + "; with every joint: " + why_all);
+    }
     follower_.start(std::move(waypoints), speed_, 0.03, 0.01, 3.0, robot.now());
     holding_ = false;
     return on_running();
@@ -716,6 +749,9 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .greater_than(0)
             .input<int>("twists", 4, "dock symmetry: turns about the axis tried")
             .at_least(1)
+            .input<double>("min_face_clearance_m", docking::DockPathOptions{}.min_face_clearance_m,
+                           "the last module's bodies stay this far behind the end-dock face on the approach "
+                           "(negative: a rough plan that may touch, e.g. only to choose where to look from)")
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<PlanDock>(a, ctx); }));
   r.add(exec::NodeType("execute", exec::NodeKind::kAction,
                        "Follows the path's transit to the pre-dock pose (halted: the arm holds where it is)")
@@ -761,6 +797,8 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .input<double>("search_step_m", 0.004, "peck spacing (the envelope is 4 mm)")
             .greater_than(0)
             .input<double>("search_lift_m", 0.003, "lift this far off the face between pecks")
+            .greater_than(0)
+            .input<double>("search_speed_rad_s", 0.25, "joint speed while searching")
             .greater_than(0)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Dock>(a, ctx); }));
   r.add(exec::NodeType("lift", exec::NodeKind::kAction,
