@@ -1,8 +1,7 @@
 # Autonomous 6D docking (the paper's Algorithm 1, FLY-SEARCH-DOCK, with
 # Algorithm 2 for the manipulation): search for the marker by turning the
 # rig with the reaction wheel, centre it, locate the target dock from its
-# AprilTag (coarsely, then again from close by), plan the dock path,
-# execute it while watching that the rig has
+# AprilTag, plan the dock path, execute it while watching that the rig has
 # not drifted (re-search when it has: lines 15-18, a reactive node), come in
 # along the dock axis, latch, lift the target clear and hold it.
 #
@@ -20,22 +19,14 @@ tree:
             - stow: {}
             - search: {direction: 1}
             - center: {mode: jump, delta_px: 12}
-            - locate: {out: coarse, samples: 6}
-            - plan_dock: {target: "{coarse}", out: coarse_path, solver: fast, max_position_error_m: 0.008, min_face_clearance_m: -0.005}
-            # Look again from close by, near the dock configuration (the tag
-            # straight down the camera, or the last transit waypoint that
-            # still sees it), and plan from that sighting.
-            - reactive_sequence:
-                - target_in_view: {target: "{coarse}", delta_px: 80}
-                - view_target: {target: "{coarse}", path: "{coarse_path}"}
-            - locate: {out: target, samples: 8}
+            - locate: {out: target, samples: 6}
             - plan_dock: {target: "{target}", out: path, solver: fast}
             - reactive_sequence:
-                - target_in_view: {target: "{target}", delta_px: 60}
+                - target_in_view: {target: "{target}", delta_px: 30}
                 - execute: {path: "{path}"}
             # The rig turns on its pivot while the arm moves (under gear play
             # it slips its friction) and carries the target across the bar,
-            # unseen this close: on a miss, peck across the bar for the
-            # capture envelope before giving up with dock_miss.
+            # unseen this close: on a miss in contact, peck across the bar for
+            # the capture envelope before giving up with dock_miss.
             - dock: {path: "{path}", search_m: 0.028}
     - lift: {height_m: 0.05, hold_s: 2.0}

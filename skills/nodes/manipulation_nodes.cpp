@@ -232,6 +232,7 @@ class ViewTarget final : public RobotAction {
     stall_s_ = a.literal<double>("stall_s");
     timeout_s_ = a.literal<double>("timeout_s");
     clearance_m_ = a.literal<double>("clearance_m");
+    max_distance_rad_ = a.literal<double>("max_distance_rad");
   }
 
  private:
@@ -305,6 +306,13 @@ class ViewTarget final : public RobotAction {
       best_waypoints = std::move(waypoints);
       chosen = "view pose " + format_pose(view);
     }
+    if (!best_waypoints.empty() && best > max_distance_rad_) {
+      // Far from the dock configuration the move there and back turns the
+      // rig more than a second look gains: look from where the arm is.
+      context().log("info", *this, fmt::format("{} is {:.2f} rad from the dock configuration (> {:.2f}): staying",
+                                               chosen, best, max_distance_rad_));
+      return Status::kSuccess;
+    }
     if (!best_waypoints.empty()) {
       context().log("info", *this, fmt::format("{} ({:.2f} rad from the dock configuration)", chosen, best));
       follower_.start(std::move(best_waypoints), speed_, 0.04, 0.008, stall_s_, robot.now());
@@ -328,6 +336,7 @@ class ViewTarget final : public RobotAction {
   exec::Input<Pose> target_;
   exec::Input<DockPath> path_;
   double distance_m_ = 0.09, speed_ = 0.3, stall_s_ = 4, timeout_s_ = 60, clearance_m_ = 0.04;
+  double max_distance_rad_ = 3.0;
   WaypointFollower follower_;
   KinematicsCache kin_;
 };
@@ -358,6 +367,7 @@ class Dock final : public RobotAction {
     follower_.start(p.approach, speed_, 0.02, 0.006, 2.0, ctx_.robot().now());
     phase_ = Phase::kApproach;
     searched_ = false;
+    touched_ = false;
     return on_running();
   }
   Status on_running() override {
@@ -367,6 +377,7 @@ class Dock final : public RobotAction {
     if (elapsed() > timeout_s_) return fail(codes::kTimeout, "docking took too long");
     switch (phase_) {
       case Phase::kApproach: {
+        touched_ = touched_ || robot.dock_status().contact;
         const auto s = follower_.step(robot, now);
         // In contact near the end of the approach, or arrived, or blocked by
         // the target (stalled in contact): try the latch.
@@ -383,13 +394,15 @@ class Dock final : public RobotAction {
       }
       case Phase::kLatch: {
         const world::DockStatus st = robot.dock_status();
+        touched_ = touched_ || st.contact;
         if (st.latched) {
           context().log("info", *this, "latched");
           return Status::kSuccess;
         }
         if (now - latch_start_s_ > latch_timeout_s_) {
           const std::string why = st.message.empty() ? "the latch did not close" : st.message;
-          if (search_m_ > 0 && !searched_ && start_search(why)) break;
+          // Only a miss in contact: the docks met beside each other.
+          if (search_m_ > 0 && !searched_ && touched_ && start_search(why)) break;
           return miss(why);
         }
         break;
@@ -503,7 +516,7 @@ class Dock final : public RobotAction {
   double search_m_ = 0, search_step_m_ = 0.004, search_lift_m_ = 0.003, search_speed_ = 0.25;
   double latch_start_s_ = 0;
   Phase phase_ = Phase::kApproach;
-  bool searched_ = false;
+  bool searched_ = false, touched_ = false;
   std::string first_miss_;
   std::vector<std::size_t> peck_start_;
   int pecks_ = 0;
@@ -539,20 +552,30 @@ class Lift final : public RobotAction {
     const Eigen::Vector3d dir = out.z() >= 0.5 ? out : Eigen::Vector3d::UnitZ();
     std::vector<Eigen::VectorXd> waypoints;
     std::string why;
-    if (!docking::proximal_move(kin, robot.chain(), q, dir * (height_m_ / dir.z()), 0.005, waypoints, &why)) {
-      // With every joint, the end dock keeping its orientation (a latch found
-      // by the capture search can leave the arm where the proximal joints
-      // alone do not reach).
+    // With the proximal joints first; then with every joint, the end dock
+    // keeping its orientation (a latch found by the capture search can leave
+    // the arm where the proximal joints alone do not reach); then the same
+    // for a shorter lift (clear of the table is what counts).
+    bool planned = false;
+    std::string why_all;
+    for (const double h : {height_m_, 0.6 * height_m_, 0.4 * height_m_}) {
+      waypoints.clear();
+      if (docking::proximal_move(kin, robot.chain(), q, dir * (h / dir.z()), 0.005, waypoints, &why)) {
+        planned = true;
+        break;
+      }
       waypoints.clear();
       Pose to = from;
-      to.translation() += dir * (height_m_ / dir.z());
+      to.translation() += dir * (h / dir.z());
       Eigen::VectorXd qq = q;
       auto tracker = docking::make_tracking_solver(kin);
-      std::string why_all;
-      const int steps = std::max(2, static_cast<int>(std::ceil(height_m_ / dir.z() / 0.005)));
-      if (!docking::cartesian_segment(*tracker, from, to, steps, qq, waypoints, 0.004, 3 * M_PI / 180, 0.3, &why_all))
-        return fail(codes::kLiftFailed, "cannot lift: " + why + "; with every joint: " + why_all);
+      const int steps = std::max(2, static_cast<int>(std::ceil(h / dir.z() / 0.005)));
+      if (docking::cartesian_segment(*tracker, from, to, steps, qq, waypoints, 0.004, 3 * M_PI / 180, 0.3, &why_all)) {
+        planned = true;
+        break;
+      }
     }
+    if (!planned) return fail(codes::kLiftFailed, "cannot lift: " + why + "; with every joint: " + why_all);
     follower_.start(std::move(waypoints), speed_, 0.03, 0.01, 3.0, robot.now());
     holding_ = false;
     return on_running();
@@ -779,6 +802,10 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .greater_than(0)
             .input<double>("clearance_m", 0.04, "the end dock stays this far out of the target's dock plane near it")
             .at_least(0)
+            .input<double>("max_distance_rad", 3.0,
+                           "a view pose farther than this (joint-space norm) from the dock configuration is not "
+                           "worth the move: the arm stays where it is")
+            .greater_than(0)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<ViewTarget>(a, ctx); }));
   r.add(exec::NodeType("dock", exec::NodeKind::kAction,
                        "Final approach along the dock axis, latch, verify; fails with dock_miss (and backs "

@@ -2,7 +2,7 @@
 // with search_m): under hardware_like noise the rig turns on its pivot while
 // the arm moves and carries the target across the bar, out of the 4 mm
 // capture envelope; the dock node then pecks across the bar and latches.
-// A seed that missed before the search (dock_miss, 13.6 mm lateral) docks,
+// A seed that missed before the search (dock_miss: outside the capture envelope) docks,
 // lifts and holds with missions/dock.yaml, and says it latched on the search.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -41,9 +41,9 @@ std::string read(const fs::path& p) {
 }
 
 TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
-  const fs::path out = scratch("c1far_2001");
+  const fs::path out = scratch("c3back_5002");
   const int rc = run("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
-                         "/missions/scenarios/table1.yaml#C-1 far' --seed 2001 --out " + (out / "run").string(),
+                         "/missions/scenarios/table1.yaml#C-3 back' --seed 5002 --out " + (out / "run").string(),
                      out / "log.txt");
   const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
   const std::string log = read(out / "log.txt");
@@ -59,7 +59,7 @@ TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
 
 TEST(HwDockSearch, OffByDefault) {
   // Without search_m the dock fails at once with dock_miss, as before.
-  const fs::path out = scratch("c1far_2001_nosearch");
+  const fs::path out = scratch("c3back_5002_nosearch");
   std::string mission = read(kSrc + "/missions/dock.yaml");
   const std::string key = ", search_m:";
   const auto at = mission.find(key);
@@ -71,7 +71,7 @@ TEST(HwDockSearch, OffByDefault) {
   }
   run("run " + (out / "dock.yaml").string() + " --world " + kSrc +
           "/missions/worlds/default.yaml --noise hardware_like --scenario '" + kSrc +
-          "/missions/scenarios/table1.yaml#C-1 far' --seed 2001 --out " + (out / "run").string(),
+          "/missions/scenarios/table1.yaml#C-3 back' --seed 5002 --out " + (out / "run").string(),
       out / "log.txt");
   const std::string log = read(out / "log.txt");
   EXPECT_EQ(log.find("searching across the bar"), std::string::npos);
