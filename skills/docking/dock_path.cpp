@@ -175,22 +175,14 @@ std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin,
   }
   const std::size_t pre_index = up.size() - 1;
   // A joint that turns all the way round read near +-pi may wrap to the
-  // other end (and its servo then turns the long way round): keep clear. A
-  // joint on its hard stop cannot correct an error that way, and the arm
-  // meets the stop with a jolt that turns the rig: keep off it too.
+  // other end (and its servo then turns the long way round): keep clear.
   for (const Eigen::VectorXd& qa : up)
-    for (int j = 0; j < kin.dof(); ++j) {
-      const bool turns_round = kin.lower()[j] <= -M_PI + 1e-6 && kin.upper()[j] >= M_PI - 1e-6;
-      if (turns_round && std::abs(qa[j]) > M_PI - o.wrap_margin_rad) {
+    for (int j = 0; j < kin.dof(); ++j)
+      if (kin.lower()[j] <= -M_PI + 1e-6 && kin.upper()[j] >= M_PI - 1e-6 &&
+          std::abs(qa[j]) > M_PI - o.wrap_margin_rad) {
         *why_not = fmt::format("approach: joint {} at {:.1f} deg, too near the +-180 deg wrap", j, qa[j] * 180 / M_PI);
         return std::nullopt;
       }
-      if (!turns_round && (qa[j] < kin.lower()[j] + o.approach_stop_margin_rad ||
-                           qa[j] > kin.upper()[j] - o.approach_stop_margin_rad)) {
-        *why_not = fmt::format("approach: joint {} at {:.1f} deg, on its hard stop", j, qa[j] * 180 / M_PI);
-        return std::nullopt;
-      }
-    }
   // A corner past the end-dock face meets the target's dock plate when it
   // is nearer the plate than the face is: clearance + standoff must stay
   // above the margin all the way in.
@@ -215,17 +207,12 @@ std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin,
   // their +-pi wrap; otherwise through one via configuration, the shortest
   // clear one of a fixed, seeded sample.
   const Eigen::Vector3d normal = target_dock.linear().col(2);
-  // The transit curve: a quadratic Bezier from `from` to `to` with control
-  // point `via` (via == from: the straight line), so that a detour has no
-  // corner where the joints would reverse at once (the jolt turns the rig
-  // on its pivot). It stays inside the joint box of its three points.
-  const auto curve_clear = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& via, const Eigen::VectorXd& to,
-                               std::vector<Eigen::VectorXd>* out) {
-    const double length = (via - from).cwiseAbs().maxCoeff() + (to - via).cwiseAbs().maxCoeff();
-    const int n = std::max(2, static_cast<int>(std::ceil(length / 0.04)));
+  const auto line_clear = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to,
+                              std::vector<Eigen::VectorXd>* out) {
+    const double jump = (to - from).cwiseAbs().maxCoeff();
+    const int n = std::max(2, static_cast<int>(std::ceil(jump / 0.05)));
     for (int i = 1; i <= n; ++i) {
-      const double u = static_cast<double>(i) / n;
-      const Eigen::VectorXd qi = (1 - u) * (1 - u) * from + 2 * u * (1 - u) * via + u * u * to;
+      const Eigen::VectorXd qi = from + (to - from) * (static_cast<double>(i) / n);
       const Eigen::Vector3d off = kin.end_dock(qi).translation() - target_dock.translation();
       const double height = normal.dot(off);
       const double lateral = (off - normal * height).norm();
@@ -235,20 +222,20 @@ std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin,
     return true;
   };
   const Eigen::VectorXd q_hover = up.back();
-  if (!curve_clear(q_now, q_now, q_hover, nullptr)) {
+  if (!line_clear(q_now, q_hover, nullptr)) {
     std::mt19937_64 rng(0x7A5E17);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     Eigen::VectorXd via(kin.dof()), best_via;
     double best_length = std::numeric_limits<double>::infinity();
     for (int s = 0; s < o.transit_samples; ++s) {
       for (int j = 0; j < kin.dof(); ++j) {
-        const double lo = std::max(kin.lower()[j] + o.stop_margin_rad, -M_PI + o.wrap_margin_rad);
-        const double hi = std::min(kin.upper()[j] - o.stop_margin_rad, M_PI - o.wrap_margin_rad);
+        const double lo = std::max(kin.lower()[j], -M_PI + o.wrap_margin_rad);
+        const double hi = std::min(kin.upper()[j], M_PI - o.wrap_margin_rad);
         via[j] = lo + (hi - lo) * unit(rng);
       }
       const double length = (via - q_now).cwiseAbs().maxCoeff() + (q_hover - via).cwiseAbs().maxCoeff();
       if (length >= best_length) continue;
-      if (curve_clear(q_now, via, q_hover, nullptr)) {
+      if (line_clear(q_now, via, nullptr) && line_clear(via, q_hover, nullptr)) {
         best_length = length;
         best_via = via;
       }
@@ -257,9 +244,10 @@ std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin,
       *why_not = "the joint-space transit would pass through the target (directly and via every sampled point)";
       return std::nullopt;
     }
-    curve_clear(q_now, best_via, q_hover, &path.transit);
+    line_clear(q_now, best_via, &path.transit);
+    line_clear(best_via, q_hover, &path.transit);
   } else {
-    curve_clear(q_now, q_now, q_hover, &path.transit);
+    line_clear(q_now, q_hover, &path.transit);
   }
   for (std::size_t i = up.size() - 1; i > pre_index; --i) path.transit.push_back(up[i - 1]);
   for (std::size_t i = pre_index + 1; i-- > 0;) path.approach.push_back(up[i]);

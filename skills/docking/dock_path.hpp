@@ -18,11 +18,10 @@
 // axis to the pre-dock and hover poses, each waypoint an IK solve seeded
 // with the one before (one branch; a joint jump over max_joint_jump_rad is
 // refused; the last module keeps clear of the target all the way; no roll
-// near its wrap, no joint on a hard stop). Transit: a joint-space line from
-// the current joints to the hover configuration if the end dock keeps out
-// of the target (not below the pre-dock height within 80 mm of its axis),
-// otherwise a smooth joint-space curve (quadratic Bezier, no corner) bent
-// by the shortest clear control point of a fixed, seeded sample.
+// near its wrap). Transit: a joint-space line from the current joints to
+// the hover configuration if the end dock keeps out of the target (not
+// below the pre-dock height within 80 mm of its axis), otherwise through
+// the shortest clear via configuration of a fixed, seeded sample.
 #pragma once
 
 #include <memory>
@@ -62,9 +61,6 @@ struct DockPathOptions {
   int transit_samples = 400;         // via configurations tried when the direct transit is blocked
   int candidates_per_twist = 6;      // dock configurations tried per twist (planning time)
   double wrap_margin_rad = 5 * M_PI / 180;  // joints that turn all the way round stay this far from +-pi
-  double approach_stop_margin_rad = -1;  // > 0: approach joints stay this far off their hard stops (off: the
-                                        // SuperBot arm needs them on its straight lines)
-  double stop_margin_rad = 5 * M_PI / 180;  // a transit via configuration stays this far off them
 };
 
 // A local IK solver for following a path: Levenberg-Marquardt from the

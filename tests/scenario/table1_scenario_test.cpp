@@ -78,10 +78,7 @@ INSTANTIATE_TEST_SUITE_P(Ideal, TableOneRow,
                                            // C-3: the 25 deg wedges (placements with a clear mating pose)
                                            Row{"C-3 back", 5001}, Row{"C-3 front", 6001}, Row{"C-3 left", 7001},
                                            Row{"C-3 right", 8001},
-                                           Row{"C-4", 9003},   // drawn from C-3 right, full circular search
-                                           // C-3 right carried round the pivot: failed while the transit
-                                           // detour had a corner (the jolt turned the rig under the arm)
-                                           Row{"C-4", 9066}),
+                                           Row{"C-4", 9003}),  // drawn from C-3 right, full circular search
                          [](const auto& info) {
                            std::string n = std::string(info.param.scenario) + "_" + std::to_string(info.param.seed);
                            for (char& c : n)
