@@ -7,6 +7,7 @@ file(GLOB_RECURSE support_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/suppo
 if(support_srcs)
   add_library(dock6d_test_support STATIC ${support_srcs})
   target_link_libraries(dock6d_test_support PUBLIC dock6d_tools_lib GTest::gtest)
+  target_compile_definitions(dock6d_test_support PRIVATE DOCK6D_BINARY="$<TARGET_FILE:dock6d>")
 else()
   add_library(dock6d_test_support INTERFACE)
   target_link_libraries(dock6d_test_support INTERFACE dock6d_tools_lib GTest::gtest)

@@ -12,9 +12,9 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <thread>
 
+#include "tests/support/dock6d_cli.hpp"
 #include "tools/lib/results.hpp"
 
 namespace dock6d {
@@ -25,22 +25,7 @@ const std::string kSrc = DOCK6D_SOURCE_DIR;
 const std::string kBin = DOCK6D_BINARY;
 
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("dock6d_scenario_" + std::to_string(getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p.parent_path());
-  return p;
-}
-
-int run(const std::string& args) {
-  const int rc = std::system((kBin + " " + args + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return testing::scratch_path("scenario", name);
 }
 
 struct Row {
@@ -56,7 +41,7 @@ TEST_P(TableOneRow, DocksLiftsAndHoldsIdeal) {
   for (char& c : name)
     if (c == ' ') c = '_';
   const fs::path out = scratch(name + std::to_string(row.seed));
-  const int rc = run("run " + kSrc + "/missions/dock.yaml --scenario '" + kSrc +
+  const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --scenario '" + kSrc +
                      "/missions/scenarios/table1.yaml#" + row.scenario + "' --seed " + std::to_string(row.seed) +
                      " --out " + out.string());
   const tools::RunSummary s = tools::read_summary_json((out / "summary.json").string());
@@ -90,12 +75,12 @@ TEST(TableOneRun, SameSeedSameTrace) {
   const fs::path a = scratch("det_a"), b = scratch("det_b");
   const std::string args = "run " + kSrc + "/missions/dock.yaml --scenario '" + kSrc +
                            "/missions/scenarios/table1.yaml#C-2 right' --seed 7 --out ";
-  run(args + a.string());
-  run(args + b.string());
-  const std::string ta = read(a / "trace.jsonl");
+  testing::run_dock6d(args + a.string());
+  testing::run_dock6d(args + b.string());
+  const std::string ta = testing::read_text(a / "trace.jsonl");
   EXPECT_FALSE(ta.empty());
-  EXPECT_EQ(ta, read(b / "trace.jsonl"));
-  EXPECT_EQ(read(a / "telemetry.csv"), read(b / "telemetry.csv"));
+  EXPECT_EQ(ta, testing::read_text(b / "trace.jsonl"));
+  EXPECT_EQ(testing::read_text(a / "telemetry.csv"), testing::read_text(b / "telemetry.csv"));
 }
 
 TEST(TableOneRun, InterruptedRunStillWritesItsSummary) {
@@ -126,7 +111,7 @@ TEST(TableOneRun, InterruptedRunStillWritesItsSummary) {
 }
 
 TEST(TableOneRun, BadScenarioIsExitTwo) {
-  EXPECT_EQ(run("run " + kSrc + "/missions/dock.yaml --scenario '" + kSrc +
+  EXPECT_EQ(testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --scenario '" + kSrc +
                 "/missions/scenarios/table1.yaml#C-9'"),
             2);
 }
@@ -139,17 +124,17 @@ TEST(TableOneBatch, WritesResultsAndTableOne) {
                           "rpy_deg: [0, 0, 90]}, arm_start_deg: [89.3, 0, -89.3, -89.3, 0, 89.3], rig_start_deg: 3, "
                           "runs: 2, seed: 11}\n";
   const fs::path out2 = scratch("batch2");
-  EXPECT_EQ(run("batch " + kSrc + "/missions/dock.yaml --scenarios " + small.string() + " --jobs 2 --out " +
+  EXPECT_EQ(testing::run_dock6d("batch " + kSrc + "/missions/dock.yaml --scenarios " + small.string() + " --jobs 2 --out " +
                 out2.string()),
             0);
-  const std::string csv = read(out2 / "results.csv");
+  const std::string csv = testing::read_text(out2 / "results.csv");
   EXPECT_EQ(csv.rfind("scenario,category,seed,status,failure_reason,sim_time_s,wall_time_s,docked,lifted,"
                       "dock_error_mm,dock_error_deg",
                       0),
             0u);
   EXPECT_NE(csv.find("C-1 far,C-1,11,success,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("C-1 far,C-1,12,success,"), std::string::npos) << csv;
-  EXPECT_NE(read(out2 / "summary.md").find("| C-1 | far | 2 | 2 | 100.0 |"), std::string::npos);
+  EXPECT_NE(testing::read_text(out2 / "summary.md").find("| C-1 | far | 2 | 2 | 100.0 |"), std::string::npos);
 }
 
 }  // namespace

@@ -5,13 +5,11 @@
 // A seed that missed before the search (dock_miss: outside the capture envelope) docks,
 // lifts and holds with missions/dock.yaml, and says it latched on the search.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
+#include "tests/support/dock6d_cli.hpp"
 #include "tools/lib/results.hpp"
 
 namespace dock6d {
@@ -19,34 +17,20 @@ namespace {
 
 namespace fs = std::filesystem;
 const std::string kSrc = DOCK6D_SOURCE_DIR;
-const std::string kBin = DOCK6D_BINARY;
 
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("dock6d_hw_" + std::to_string(getpid())) / name;
-  fs::remove_all(p);
+  const fs::path p = testing::scratch_path("hw", name);
   fs::create_directories(p);
   return p;
 }
 
-int run(const std::string& args, const fs::path& log) {
-  const int rc = std::system((kBin + " " + args + " > '" + log.string() + "' 2>&1").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
   const fs::path out = scratch("c3back_5002");
-  const int rc = run("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
+  const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
                          "/missions/scenarios/table1.yaml#C-3 back' --seed 5002 --out " + (out / "run").string(),
                      out / "log.txt");
   const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
-  const std::string log = read(out / "log.txt");
+  const std::string log = testing::read_text(out / "log.txt");
   EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
   EXPECT_EQ(s.status, "success") << s.failure_reason << ": " << s.failure_message;
   EXPECT_TRUE(s.docked);
@@ -60,7 +44,7 @@ TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
 TEST(HwDockSearch, OffByDefault) {
   // Without search_m the dock fails at once with dock_miss, as before.
   const fs::path out = scratch("c3back_5002_nosearch");
-  std::string mission = read(kSrc + "/missions/dock.yaml");
+  std::string mission = testing::read_text(kSrc + "/missions/dock.yaml");
   const std::string key = ", search_m:";
   const auto at = mission.find(key);
   ASSERT_NE(at, std::string::npos) << "missions/dock.yaml no longer sets search_m";
@@ -69,11 +53,11 @@ TEST(HwDockSearch, OffByDefault) {
     std::ofstream f(out / "dock.yaml");
     f << mission;
   }
-  run("run " + (out / "dock.yaml").string() + " --world " + kSrc +
+  testing::run_dock6d("run " + (out / "dock.yaml").string() + " --world " + kSrc +
           "/missions/worlds/default.yaml --noise hardware_like --scenario '" + kSrc +
           "/missions/scenarios/table1.yaml#C-3 back' --seed 5002 --out " + (out / "run").string(),
       out / "log.txt");
-  const std::string log = read(out / "log.txt");
+  const std::string log = testing::read_text(out / "log.txt");
   EXPECT_EQ(log.find("searching across the bar"), std::string::npos);
   EXPECT_NE(log.find("dock_miss"), std::string::npos) << log;
 }
