@@ -26,6 +26,13 @@ struct DockPath {
   Pose dock = Pose::Identity();         // end dock pose mated with the target
   double dock_position_error_m = 0;     // IK residual at the dock pose
   double dock_angle_error_rad = 0;
+  // When the located axis could not be followed: how far target_dock (the
+  // axis the path comes in along) is tilted from the target as located.
+  double axis_tilt_rad = 0;
+  // The transit goes through a via configuration (the direct joint-space
+  // line would pass through the target): a longer swing of the arm, which
+  // turns the rig more on its pivot.
+  bool transit_via = false;
   std::string solver;
 };
 

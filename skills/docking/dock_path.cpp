@@ -246,6 +246,7 @@ std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin,
     }
     line_clear(q_now, best_via, &path.transit);
     line_clear(best_via, q_hover, &path.transit);
+    path.transit_via = true;
   } else {
     line_clear(q_now, q_hover, &path.transit);
   }
@@ -320,19 +321,10 @@ std::vector<Eigen::VectorXd> dock_configurations(const world::kinematics::ChainK
   return found;
 }
 
-}  // namespace
-
-std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics& kin,
-                                       const world::model::Chain& chain, plan::IkSolver& solver,
-                                       plan::IkSolver& tracker, const Pose& target_dock,
-                                       const Eigen::VectorXd& q_now, const DockPathOptions& o,
-                                       std::string* why_not) {
-  if (q_now.size() != kin.dof() || !q_now.allFinite() || !target_dock.matrix().allFinite()) {
-    if (why_not)
-      *why_not = fmt::format("invalid input: {} joint values for a {}-joint arm (or a non-finite target)",
-                             q_now.size(), kin.dof());
-    return std::nullopt;
-  }
+// The path for the target dock as given (see plan_dock_path).
+std::optional<DockPath> plan_for(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
+                                 plan::IkSolver& solver, plan::IkSolver& tracker, const Pose& target_dock,
+                                 const Eigen::VectorXd& q_now, const DockPathOptions& o, std::string* why_not) {
   std::optional<DockPath> best;
   double best_distance = std::numeric_limits<double>::infinity();
   std::string last_why = "no dock pose clear of the target";
@@ -363,13 +355,15 @@ std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics&
         continue;
       }
       path->solver = solver.name();
-      // Prefer the dock pose nearest the current joints.
-      const double distance = configuration_cost(kin, path->approach.back(), q_now);
+      // Prefer the dock pose nearest the current joints, and a direct
+      // transit to one through a via (the via's swing turns the rig).
+      const bool via = path->transit_via;
+      const double distance = configuration_cost(kin, path->approach.back(), q_now) + (via ? o.via_penalty : 0.0);
       if (distance < best_distance) {
         best_distance = distance;
         best = std::move(path);
       }
-      break;  // the nearest workable configuration of this twist
+      if (!via) break;  // the nearest workable configuration of this twist with a direct transit
     }
   }
   if (!best && why_not) {
@@ -380,6 +374,46 @@ std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics&
                               std::max(0.0, -best_uncleared) * 1000);
   }
   return best;
+}
+
+}  // namespace
+
+Pose tilted_target(const Pose& target_dock, double tilt_rad, double azimuth_rad) {
+  const Eigen::Vector3d axis(std::cos(azimuth_rad), std::sin(azimuth_rad), 0.0);
+  Pose p = target_dock;
+  p.linear() = target_dock.linear() * Eigen::AngleAxisd(tilt_rad, axis).toRotationMatrix();
+  return p;
+}
+
+std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics& kin,
+                                       const world::model::Chain& chain, plan::IkSolver& solver,
+                                       plan::IkSolver& tracker, const Pose& target_dock,
+                                       const Eigen::VectorXd& q_now, const DockPathOptions& o,
+                                       std::string* why_not) {
+  if (q_now.size() != kin.dof() || !q_now.allFinite() || !target_dock.matrix().allFinite()) {
+    if (why_not)
+      *why_not = fmt::format("invalid input: {} joint values for a {}-joint arm (or a non-finite target)",
+                             q_now.size(), kin.dof());
+    return std::nullopt;
+  }
+  std::optional<DockPath> path = plan_for(kin, chain, solver, tracker, target_dock, q_now, o, why_not);
+  if (path || o.tilt_steps <= 0 || o.tilt_step_rad <= 0) return path;
+  // The dock's capture envelope takes a few degrees of tilt between the
+  // normals: when the axis as located cannot be followed, come in along a
+  // slightly tilted one, the least tilt first, eight directions each.
+  for (int k = 1; k <= o.tilt_steps; ++k) {
+    for (int a = 0; a < 8; ++a) {
+      const double tilt = k * o.tilt_step_rad;
+      std::string why;
+      path = plan_for(kin, chain, solver, tracker, tilted_target(target_dock, tilt, a * M_PI / 4), q_now, o, &why);
+      if (!path) continue;
+      path->axis_tilt_rad = tilt;
+      return path;
+    }
+  }
+  if (why_not)
+    *why_not += fmt::format(" (also along axes tilted up to {:.1f} deg)", o.tilt_steps * o.tilt_step_rad * 180 / M_PI);
+  return std::nullopt;
 }
 
 }  // namespace dock6d::skills::docking

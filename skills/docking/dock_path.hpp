@@ -61,6 +61,16 @@ struct DockPathOptions {
   int transit_samples = 400;         // via configurations tried when the direct transit is blocked
   int candidates_per_twist = 6;      // dock configurations tried per twist (planning time)
   double wrap_margin_rad = 5 * M_PI / 180;  // joints that turn all the way round stay this far from +-pi
+  // When no path follows the located axis: axes tilted by 1..tilt_steps
+  // times tilt_step_rad (eight directions each) are tried, least tilt
+  // first; the dock's capture envelope takes a few degrees between the
+  // normals (4 deg in the default world). 0 steps: the located axis only.
+  // Added to a dock configuration's cost when its transit needs a via: the
+  // long swing of the arm turns the rig on its pivot (degrees, measured),
+  // so a direct transit to a slightly farther configuration is better.
+  double via_penalty = 5.0;
+  int tilt_steps = 2;
+  double tilt_step_rad = 1.0 * M_PI / 180;
 };
 
 // A local IK solver for following a path: Levenberg-Marquardt from the
@@ -89,10 +99,17 @@ bool proximal_move(const world::kinematics::ChainKinematics& kin, const world::m
 // The end-dock pose mated with `target` at twist k of `twists`.
 Pose mated_pose(const Pose& target, int k, int twists);
 
+// `target_dock` turned by tilt_rad about the axis at azimuth_rad in its own
+// x-y plane (through the dock centre): its normal tilts, the centre stays.
+Pose tilted_target(const Pose& target_dock, double tilt_rad, double azimuth_rad);
+
 // Plans the path. `solver` solves the dock poses; `tracker` (a fast local
 // solver) the waypoints; `chain` (the one `kin` was built from) gives the
 // collision boxes for the face clearance. Returns nullopt with *why_not on failure (the
-// target is out of reach, or no continuous path).
+// target is out of reach, or no continuous path). When the located axis
+// cannot be followed, slightly tilted axes are tried (options.tilt_steps):
+// the path's target_dock is then the tilted one and axis_tilt_rad says by
+// how much.
 std::optional<DockPath> plan_dock_path(const world::kinematics::ChainKinematics& kin,
                                        const world::model::Chain& chain, plan::IkSolver& solver, plan::IkSolver& tracker,
                                        const Pose& target_dock, const Eigen::VectorXd& q_now,

@@ -141,6 +141,8 @@ class PlanDock final : public exec::SyncActionNode {
     options_.max_position_error_m = a.literal<double>("max_position_error_m");
     options_.twists = a.literal<int>("twists");
     options_.min_face_clearance_m = a.literal<double>("min_face_clearance_m");
+    options_.tilt_steps = a.literal<int>("tilt_steps");
+    options_.tilt_step_rad = a.literal<double>("tilt_step_deg") * M_PI / 180;
   }
 
  private:
@@ -158,9 +160,13 @@ class PlanDock final : public exec::SyncActionNode {
     auto path = docking::plan_dock_path(kin, robot.chain(), *solver, *tracker, target_.get(), robot.joint_positions(), options_, &why);
     if (!path) return fail(codes::kIkUnreachable, why);
     context().log("info", *this,
-                  fmt::format("path: {} transit + {} approach waypoints ({}), dock residual {:.3f} mm",
+                  fmt::format("path: {} transit + {} approach waypoints ({}), dock residual {:.3f} mm{}",
                               path->transit.size(), path->approach.size(), solver_,
-                              path->dock_position_error_m * 1000));
+                              path->dock_position_error_m * 1000,
+                              path->axis_tilt_rad > 0
+                                  ? fmt::format(", along an axis tilted {:.1f} deg from the located one",
+                                                path->axis_tilt_rad * 180 / M_PI)
+                                  : std::string()));
     out_.set(std::move(*path));
     return Status::kSuccess;
   }
@@ -775,6 +781,13 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .input<double>("min_face_clearance_m", docking::DockPathOptions{}.min_face_clearance_m,
                            "the last module's bodies stay this far behind the end-dock face on the approach "
                            "(negative: a rough plan that may touch, e.g. only to choose where to look from)")
+            .input<int>("tilt_steps", docking::DockPathOptions{}.tilt_steps,
+                        "when the located axis cannot be followed, try axes tilted by 1..tilt_steps steps "
+                        "(eight directions each; 0: the located axis only)")
+            .at_least(0)
+            .input<double>("tilt_step_deg", docking::DockPathOptions{}.tilt_step_rad * 180 / M_PI,
+                           "tilt step (keep tilt_steps x step inside the dock's angular capture envelope)")
+            .greater_than(0)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<PlanDock>(a, ctx); }));
   r.add(exec::NodeType("execute", exec::NodeKind::kAction,
                        "Follows the path's transit to the pre-dock pose (halted: the arm holds where it is)")

@@ -4,6 +4,8 @@
 // when the direct one would cross it), clear reasons for what it cannot plan.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "skills/docking/dock_path.hpp"
@@ -137,6 +139,80 @@ TEST(DockPathPlanner, TransitKeepsOutOfTheTarget) {
   }
   EXPECT_GE(usable, 15);
   EXPECT_GE(via, 1);
+}
+
+// C-1 near as located under hardware_like noise (seed 1002): the dock's
+// axis 1.5 deg off vertical. No path follows that axis from the search
+// pose (the straight approach leaves the arm's reach, or the last module
+// stands past the face); one along an axis tilted 1 deg further does, well
+// inside the dock's 4 deg capture envelope.
+TEST(DockPathPlanner, TiltsTheAxisWithinTheEnvelopeWhenTheLocatedOneCannotBeFollowed) {
+  Planner p;
+  const auto rot = [](double r, double pi, double y) {
+    return (Eigen::AngleAxisd(y * M_PI / 180, Eigen::Vector3d::UnitZ()) *
+            Eigen::AngleAxisd(pi * M_PI / 180, Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(r * M_PI / 180, Eigen::Vector3d::UnitX()))
+        .toRotationMatrix();
+  };
+  k::Pose target = k::Pose::Identity();
+  target.translation() << -0.0009, 0.0300, -0.3092;
+  target.linear() = rot(-1.49, -0.48, 93.21);
+  Eigen::VectorXd q_now(6);
+  q_now << -60, 0, 85, 60, 0, -85;
+  q_now *= M_PI / 180;
+  DockPathOptions straight;
+  straight.tilt_steps = 0;
+  std::string why;
+  EXPECT_FALSE(p.plan(target, q_now, straight, &why).has_value());
+  EXPECT_EQ(why.find("tilted"), std::string::npos) << why;
+  const DockPathOptions o;
+  const auto path = p.plan(target, q_now, o, &why);
+  ASSERT_TRUE(path.has_value()) << why;
+  const double tilt = std::acos(std::clamp(path->target_dock.linear().col(2).dot(target.linear().col(2)), -1.0, 1.0));
+  EXPECT_GT(path->axis_tilt_rad, 0.0);
+  EXPECT_NEAR(tilt, path->axis_tilt_rad, 1e-9);
+  EXPECT_LE(tilt, o.tilt_steps * o.tilt_step_rad + 1e-9);
+  EXPECT_LT((path->target_dock.translation() - target.translation()).norm(), 1e-12) << "the dock centre stays";
+  // The approach comes in along the tilted axis.
+  const Eigen::Vector3d n = path->target_dock.linear().col(2);
+  for (const auto& q : path->approach) {
+    const Eigen::Vector3d d = p.kin.end_dock(q).translation() - target.translation();
+    EXPECT_LT((d - d.dot(n) * n).norm(), o.max_position_error_m + o.overtravel_m + o.approach_cone * o.standoff_m);
+  }
+  // With the tilt budget at zero steps the failure says nothing of tilts;
+  // with tilts that all fail, it says how far it tried.
+  DockPathOptions tiny = o;
+  tiny.tilt_step_rad = 1e-4;
+  EXPECT_FALSE(p.plan(target, q_now, tiny, &why).has_value());
+  EXPECT_NE(why.find("also along axes tilted up to"), std::string::npos) << why;
+}
+
+// A target (found by a seeded scan of table-like placements) where the
+// nearest dock configuration is reached only through a via while another
+// mating turn is reached directly: the via's long swing turns the rig on
+// its pivot, so the planner takes the direct one.
+TEST(DockPathPlanner, PrefersADirectTransitToAViaOne) {
+  Planner p;
+  k::Pose target = k::Pose::Identity();
+  target.translation() << -0.046728035101168047, 0.090569071216540981, -0.29512561023126788;
+  target.linear() = Eigen::Quaterniond(0.98633511867099644, -0.0032596551322252782, 0.16354180340474198,
+                                       0.019659269157702823)
+                        .normalized()
+                        .toRotationMatrix();
+  Eigen::VectorXd q_now(6);
+  q_now << -60, 0, 85, 60, 0, -85;
+  q_now *= M_PI / 180;
+  DockPathOptions nearest;
+  nearest.via_penalty = 0;
+  std::string why;
+  const auto via = p.plan(target, q_now, nearest, &why);
+  ASSERT_TRUE(via.has_value()) << why;
+  EXPECT_TRUE(via->transit_via);
+  const auto direct = p.plan(target, q_now, DockPathOptions{}, &why);
+  ASSERT_TRUE(direct.has_value()) << why;
+  EXPECT_FALSE(direct->transit_via);
+  // Both mate with the same target.
+  EXPECT_LT((direct->dock.translation() - target.translation()).norm(), 1e-12);
 }
 
 }  // namespace

@@ -75,6 +75,37 @@ TEST(HardwareLikeNoise, BacklashLetsTheLinkLagTheMotor) {
   EXPECT_GT(link, start[4] + 0.25);
 }
 
+// Gear play (world/sim/sim_world.cpp `servo`): a link that gravity keeps on
+// one flank while the motor lowers it moves with the motor. (The first
+// model switched the drive off inside the band: the link fell across it,
+// was caught and pushed back each few steps, moving stop-and-go.)
+TEST(HardwareLikeNoise, ALoadedLinkRidesItsFlankWhileTheMotorLowersIt) {
+  WorldOptions opt = load_world_options(default_world_path());
+  opt.noise = noise_profile(opt, "ideal");
+  opt.noise.backlash_deg = 1.0;
+  auto w = SimWorld::create(opt);
+  w->wait(1.0);
+  Eigen::VectorXd q = w->joint_positions();
+  q[0] += 0.4;
+  w->command_joints(q, 0.2);
+  // While it moves, the link keeps within the band of the motor side and
+  // moves with it (speed within 20 % of the command, no stop-and-go).
+  double last = w->true_joint_positions()[0];
+  int slow = 0, steps = 0;
+  for (int k = 0; k < 150; ++k) {
+    w->wait(0.01);
+    const double link = w->true_joint_positions()[0];
+    const double motor = w->joint_positions()[0];
+    EXPECT_LE(std::abs(motor - link), 0.5 * kDeg + 1e-6);
+    if (k >= 20) {
+      ++steps;
+      if (std::abs((link - last) / 0.01 - 0.2) > 0.04) ++slow;
+    }
+    last = link;
+  }
+  EXPECT_LT(slow, steps / 10) << slow << " of " << steps << " 10 ms intervals off the commanded speed";
+}
+
 TEST(HardwareLikeNoise, FrictionIntrinsicsAndPixelsDependOnTheSeed) {
   auto a = SimWorld::create(hardware_like_world(1));
   auto b = SimWorld::create(hardware_like_world(2));

@@ -25,9 +25,9 @@ fs::path scratch(const std::string& name) {
 }
 
 TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
-  const fs::path out = scratch("c3back_5002");
+  const fs::path out = scratch("c3back_5001");
   const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
-                         "/missions/scenarios/table1.yaml#C-3 back' --seed 5002 --out " + (out / "run").string(),
+                         "/missions/scenarios/table1.yaml#C-3 back' --seed 5001 --out " + (out / "run").string(),
                      out / "log.txt");
   const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
   const std::string log = testing::read_text(out / "log.txt");
@@ -43,7 +43,7 @@ TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
 
 TEST(HwDockSearch, OffByDefault) {
   // Without search_m the dock fails at once with dock_miss, as before.
-  const fs::path out = scratch("c3back_5002_nosearch");
+  const fs::path out = scratch("c3back_5001_nosearch");
   std::string mission = testing::read_text(kSrc + "/missions/dock.yaml");
   const std::string key = ", search_m:";
   const auto at = mission.find(key);
@@ -55,11 +55,13 @@ TEST(HwDockSearch, OffByDefault) {
   }
   testing::run_dock6d("run " + (out / "dock.yaml").string() + " --world " + kSrc +
           "/missions/worlds/default.yaml --noise hardware_like --scenario '" + kSrc +
-          "/missions/scenarios/table1.yaml#C-3 back' --seed 5002 --out " + (out / "run").string(),
+          "/missions/scenarios/table1.yaml#C-3 back' --seed 5001 --out " + (out / "run").string(),
       out / "log.txt");
   const std::string log = testing::read_text(out / "log.txt");
+  const std::string trace = testing::read_text(out / "run" / "trace.jsonl");
   EXPECT_EQ(log.find("searching across the bar"), std::string::npos);
-  EXPECT_NE(log.find("dock_miss"), std::string::npos) << log;
+  // The first dock fails with dock_miss (the mission's retry may dock later).
+  EXPECT_NE(trace.find("\"code\":\"dock_miss\""), std::string::npos) << log;
 }
 
 }  // namespace

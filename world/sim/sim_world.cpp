@@ -24,6 +24,10 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
 constexpr double kDeg = M_PI / 180.0;
+// Gear play: the share of a servo's torque left inside the band (bearing
+// friction), and the share of the half band where a flank counts as touching.
+constexpr double kBearingFriction = 0.01;
+constexpr double kFlankTolerance = 0.05;
 
 const cv::Vec3b kArmColor(40, 140, 230);
 const cv::Vec3b kTargetColor(190, 120, 70);
@@ -170,6 +174,7 @@ struct SimWorld::Impl {
     dJointID joint = nullptr;
     model::JointSpec spec;
     double setpoint = 0;  // ramped towards target
+    double motor = 0;     // motor-side shaft angle (differs from the link's only with gear play)
     double target = 0;
     double speed = 0;     // commanded ramp speed
   };
@@ -448,7 +453,7 @@ struct SimWorld::Impl {
           sj.joint = make_servo(bodies[static_cast<std::size_t>(arm_links[static_cast<std::size_t>(child)].body)],
                                 bodies[static_cast<std::size_t>(arm_links[static_cast<std::size_t>(parent)].body)],
                                 jf.translation(), axis, q0[static_cast<std::size_t>(qi)], sj.spec);
-          sj.setpoint = sj.target = q0[static_cast<std::size_t>(qi)];
+          sj.setpoint = sj.target = sj.motor = q0[static_cast<std::size_t>(qi)];
           sj.speed = sj.spec.max_speed_rad_s;
           joints.push_back(sj);
         }
@@ -462,7 +467,7 @@ struct SimWorld::Impl {
       for (int i = 0; i < dof && i < static_cast<int>(opt.arm.initial_joints_deg.size()); ++i)
         q[static_cast<std::size_t>(i)] = opt.arm.initial_joints_deg[static_cast<std::size_t>(i)] * kDeg;
       place(opt.rig_start_deg * kDeg, q);
-      for (std::size_t i = 0; i < joints.size(); ++i) joints[i].setpoint = joints[i].target = q[i];
+      for (std::size_t i = 0; i < joints.size(); ++i) joints[i].setpoint = joints[i].target = joints[i].motor = q[i];
       rig_angle = opt.rig_start_deg * kDeg;
       last_pivot_angle = dJointGetHingeAngle(pivot);
     }
@@ -712,23 +717,37 @@ struct SimWorld::Impl {
     capture_if_due();
   }
 
+  // The position servo. Without gear play the link follows the ramped
+  // setpoint at speed = gain * error. With play the servo's P loop turns the
+  // motor shaft (the same law, on the motor side, where the encoder sits) and
+  // the gear train passes it on through a dead band: inside the band the link
+  // only feels the bearing friction; on a flank it moves with the motor (its
+  // speed plus a stiff correction for the overlap), so a load that keeps the
+  // link on a flank rides it smoothly. The shaft cannot pass a flank: a link
+  // that is held (a stop, a contact, the torque limit) holds the motor too.
   void servo(ServoJoint& j, double dt, double play) {
     const double step = j.speed * dt;
     j.setpoint += std::clamp(j.target - j.setpoint, -step, step);
     const double q = dJointGetHingeAngle(j.joint);
-    double err = wrap_pi(j.setpoint - q);
-    double fmax = j.spec.max_torque_nm;
-    if (play > 0) {
-      if (std::abs(err) <= play) {
-        err = 0;
-        fmax = 0.01 * j.spec.max_torque_nm;  // bearing friction inside the play
-      } else {
-        err -= std::copysign(play, err);
-      }
+    const double gain = opt.arm.servo_gain_1_s, vmax = j.spec.max_speed_rad_s;
+    if (play <= 0) {
+      j.motor = q;
+      dJointSetHingeParam(j.joint, dParamVel, std::clamp(gain * wrap_pi(j.setpoint - q), -vmax, vmax));
+      dJointSetHingeParam(j.joint, dParamFMax, j.spec.max_torque_nm);
+      return;
     }
-    const double v = std::clamp(opt.arm.servo_gain_1_s * err, -j.spec.max_speed_rad_s, j.spec.max_speed_rad_s);
-    dJointSetHingeParam(j.joint, dParamVel, v);
-    dJointSetHingeParam(j.joint, dParamFMax, fmax);
+    const double motor_speed = std::clamp(gain * wrap_pi(j.setpoint - j.motor), -vmax, vmax);
+    j.motor = q + std::clamp(wrap_pi(j.motor + motor_speed * dt - q), -play, play);
+    const double gap = wrap_pi(j.motor - q);           // where the link sits in the band
+    const double contact = play * (1 - kFlankTolerance);
+    if (std::abs(gap) < contact) {
+      dJointSetHingeParam(j.joint, dParamVel, 0.0);
+      dJointSetHingeParam(j.joint, dParamFMax, kBearingFriction * j.spec.max_torque_nm);
+      return;
+    }
+    const double overlap = gap - std::copysign(contact, gap);
+    dJointSetHingeParam(j.joint, dParamVel, std::clamp(motor_speed + gain * overlap, -vmax, vmax));
+    dJointSetHingeParam(j.joint, dParamFMax, j.spec.max_torque_nm);
   }
 
   double now() const { return static_cast<double>(steps) * step_s(); }
@@ -1023,7 +1042,7 @@ Eigen::VectorXd SimWorld::joint_positions() const {
   for (std::size_t i = 0; i < I.joints.size(); ++i) {
     const double link = I.true_angle(static_cast<int>(i));
     // The encoder sits on the motor side of the gear play.
-    double r = play > 0 ? std::clamp(I.joints[i].setpoint, link - play, link + play) : link;
+    double r = play > 0 ? I.joints[i].motor : link;
     if (N.encoder_noise_deg > 0) r += N.encoder_noise_deg * kDeg * n(I.sensor_rng);
     if (N.encoder_resolution_deg > 0) {
       const double res = N.encoder_resolution_deg * kDeg;
