@@ -1,13 +1,14 @@
 # Autonomous 6D docking (the paper's Algorithm 1, FLY-SEARCH-DOCK, with
 # Algorithm 2 for the manipulation): search for the marker by turning the
 # rig with the reaction wheel, centre it, locate the target dock from its
-# AprilTag, plan the dock path, execute it while watching that the rig has
-# not drifted (re-search when it has: lines 15-18, a reactive node), come in
-# along the dock axis, latch, lift the target clear and hold it.
+# AprilTag, plan the dock path, look again from close by and plan from that
+# sighting, execute it while watching that the rig has not drifted
+# (re-search when it has: lines 15-18, a reactive node), come in along the
+# dock axis, latch, lift the target clear and hold it.
 #
 # Run: dock6d run missions/dock.yaml --scenario missions/scenarios/table1.yaml#C-2\ left --out out/dock
 mission: dock
-description: Search, centre, locate, plan, execute, dock, lift
+description: Search, centre, locate, plan, look again close by, plan, execute, dock, lift
 tick_period_s: 0.02
 max_time_s: 900
 tree:
@@ -16,17 +17,30 @@ tree:
         attempts: 4
         child:
           sequence:
-            - stow: {}
+            - stow: {path: "{path}"}
             - search: {direction: 1}
             - center: {mode: jump, delta_px: 12}
-            - locate: {out: target, samples: 6}
+            - locate: {out: coarse, samples: 6}
+            - plan_dock: {target: "{coarse}", out: coarse_path, solver: fast}
+            # Look again from close by, near the dock configuration (a pose
+            # looking down the dock's normal at the tag, or the last transit
+            # waypoint that still sees it), and plan from that sighting: the
+            # arm's move out turns the rig on its pivot (the table is not
+            # level, the pivot's friction is small), and the second sighting
+            # is taken with the arm and the rig much as they will be at the
+            # dock. (view_target stays put when every such pose is far from
+            # the dock configuration.)
+            - reactive_sequence:
+                - target_in_view: {target: "{coarse}", delta_px: 80}
+                - view_target: {target: "{coarse}", path: "{coarse_path}"}
+            - locate: {out: target, samples: 8}
             - plan_dock: {target: "{target}", out: path, solver: fast}
             - reactive_sequence:
-                - target_in_view: {target: "{target}", delta_px: 30}
+                - target_in_view: {target: "{target}", delta_px: 60}
                 - execute: {path: "{path}"}
-            # The rig turns on its pivot while the arm moves (under gear play
-            # it slips its friction) and carries the target across the bar,
-            # unseen this close: on a miss in contact, peck across the bar for
-            # the capture envelope before giving up with dock_miss.
+            # What the rig still turns on the way in carries the target
+            # across the bar, unseen this close: after a miss (in contact, or
+            # in the air beside a tilted dock), peck across the bar for the
+            # capture envelope before giving up with dock_miss.
             - dock: {path: "{path}", search_m: 0.028}
     - lift: {height_m: 0.05, hold_s: 2.0}

@@ -407,25 +407,43 @@ class Dock final : public RobotAction {
         }
         if (now - latch_start_s_ > latch_timeout_s_) {
           const std::string why = st.message.empty() ? "the latch did not close" : st.message;
-          // Only a miss in contact: the docks met beside each other.
-          if (search_m_ > 0 && !searched_ && touched_ && start_search(why)) break;
+          // A miss in contact (the docks met beside each other) or in the
+          // air (on a tilted dock the shift across the bar is also a shift
+          // along its axis: the end dock stops short of the face).
+          if (search_m_ > 0 && !searched_ && start_search(touched_ ? why : why + " (no contact)")) break;
           return miss(why);
         }
         break;
       }
       case Phase::kSearch: {
-        // Latch whenever the docks touch; done when it holds.
-        if (robot.dock_status().contact) robot.command_latch(true);
-        const world::DockStatus st = robot.dock_status();
-        if (st.latched) {
-          context().log("info", *this, fmt::format("latched on the search, peck {} of {}",
-                                                   peck_of(follower_.index()), pecks_));
+        // Latch whenever the docks touch; done when it holds. A touch that
+        // does not latch ends the peck at once (back up to above it): an
+        // arm pressing on the target or its wedge pushes the rig round.
+        const bool contact = robot.dock_status().contact;
+        if (contact) robot.command_latch(true);
+        if (robot.dock_status().latched) {
+          context().log("info", *this, fmt::format("latched on the search, peck {} of {}", peck_ + 1, pecks_));
           return Status::kSuccess;
         }
+        const Peck& pk = pecks_list_[static_cast<std::size_t>(peck_)];
+        const std::size_t at = pk.begin + follower_.index();  // the waypoint the follower heads for
+        if (contact && !backing_off_ && at >= pk.descent && at < pk.ascent) {
+          follower_.start({search_waypoints_[pk.descent - 1]}, search_speed_, 0.02, 0.006, 3.0, now);
+          backing_off_ = true;
+          break;
+        }
         const auto s = follower_.step(robot, now);
-        if (s == WaypointFollower::State::kArrived || s == WaypointFollower::State::kStalled)
-          return miss(fmt::format("{}; no capture in {} pecks over +-{:.0f} mm across the bar", first_miss_, pecks_,
-                                  search_m_ * 1000));
+        if (s == WaypointFollower::State::kStalled && !backing_off_ && at < pk.ascent) {
+          follower_.start({search_waypoints_[pk.descent - 1]}, search_speed_, 0.02, 0.006, 3.0, now);
+          backing_off_ = true;
+          break;
+        }
+        if (s == WaypointFollower::State::kArrived || s == WaypointFollower::State::kStalled) {
+          if (++peck_ >= pecks_)
+            return miss(fmt::format("{}; no capture in {} pecks over +-{:.0f} mm across the bar", first_miss_, pecks_,
+                                    search_m_ * 1000));
+          start_peck(now);
+        }
         break;
       }
     }
@@ -445,9 +463,12 @@ class Dock final : public RobotAction {
     const ChainKinematics& kin = kin_.get(robot.chain());
     auto tracker = docking::make_tracking_solver(kin);
     const Eigen::Vector3d n = p.target_dock.linear().col(2);
-    Eigen::Vector3d across = Eigen::Vector3d::UnitY() - n * n.y();
-    if (across.norm() < 0.3) return false;  // the dock faces across the bar: no sweep direction in its plane
-    across.normalize();
+    // The rig's turn carries the target along the arm-base y (across the
+    // bar), whatever way its dock faces: the pecks shift the whole mating
+    // pose along y, so on a tilted dock they also shift it along the axis
+    // (a miss there ends in the air beside the face, not on it).
+    const Eigen::Vector3d across = Eigen::Vector3d::UnitY();
+    if ((across - n * n.y()).norm() < 0.3) return false;  // the dock faces across the bar: y is its axis
     const Pose down0 = kin.end_dock(p.approach.back());  // the approach's end, just past the mating pose
     // Nearest first, either side in turn (which way the rig went is not
     // known); a near miss may be off along the bar instead: half a step
@@ -461,7 +482,7 @@ class Dock final : public RobotAction {
       moves.push_back(-across * d);
     }
     std::vector<Eigen::VectorXd> waypoints;
-    peck_start_.clear();
+    pecks_list_.clear();
     Eigen::VectorXd q = p.approach.back();
     Pose at = down0;
     std::string why_not;
@@ -475,6 +496,7 @@ class Dock final : public RobotAction {
     Pose up = down0;
     up.translation() += n * search_lift_m_;
     if (!go(up, 0.002)) return false;
+    std::string pecks_at;  // mm across (and along, for the first two)
     for (const Eigen::Vector3d& d : moves) {
       Pose above = up, down = down0;
       above.translation() += d;
@@ -484,9 +506,17 @@ class Dock final : public RobotAction {
       const Eigen::VectorXd q_before = q;
       const Pose at_before = at;
       if (go(above, 0.003)) {
-        const std::size_t start = waypoints.size();
-        if (go(down, 0.002) && go(above, 0.002)) {
-          peck_start_.push_back(start);
+        const std::size_t descent = waypoints.size();
+        if (go(down, 0.002)) {
+          const std::size_t ascent = waypoints.size();
+          if (!go(above, 0.002)) {
+            waypoints.resize(size);
+            q = q_before;
+            at = at_before;
+            continue;
+          }
+          pecks_list_.push_back({pecks_list_.empty() ? 0 : pecks_list_.back().end, descent, ascent, waypoints.size()});
+          pecks_at += fmt::format("{}{:+.0f}", pecks_at.empty() ? "" : " ", (d.dot(across) + d.dot(along)) * 1000);
           continue;
         }
       }
@@ -494,19 +524,25 @@ class Dock final : public RobotAction {
       q = q_before;
       at = at_before;
     }
-    pecks_ = static_cast<int>(peck_start_.size());
+    pecks_ = static_cast<int>(pecks_list_.size());
     if (pecks_ == 0) return false;
     robot.command_latch(false);
-    follower_.start(std::move(waypoints), search_speed_, 0.02, 0.006, 3.0, robot.now());
+    search_waypoints_ = std::move(waypoints);
+    peck_ = 0;
+    start_peck(robot.now());
     phase_ = Phase::kSearch;
-    context().log("info", *this, fmt::format("{}: searching across the bar ({} pecks, {:.0f} mm apart)", why, pecks_,
-                                             search_step_m_ * 1000));
+    context().log("info", *this, fmt::format("{}: searching across the bar ({} pecks, {:.0f} mm apart: {} mm)", why,
+                                             pecks_, search_step_m_ * 1000, pecks_at));
     return true;
   }
-  int peck_of(std::size_t waypoint) const {
-    int k = 0;
-    while (k < pecks_ && peck_start_[static_cast<std::size_t>(k)] <= waypoint) ++k;
-    return k;
+  // Peck peck_: from where the last one ended (or the lift) over to above
+  // it, down past the mating pose, and up again.
+  void start_peck(double now) {
+    const Peck& pk = pecks_list_[static_cast<std::size_t>(peck_)];
+    follower_.start(std::vector<Eigen::VectorXd>(search_waypoints_.begin() + static_cast<std::ptrdiff_t>(pk.begin),
+                                                 search_waypoints_.begin() + static_cast<std::ptrdiff_t>(pk.end)),
+                    search_speed_, 0.02, 0.006, 3.0, now);
+    backing_off_ = false;
   }
   Status miss(const std::string& why) {
     world::Robot& robot = ctx_.robot();
@@ -524,8 +560,15 @@ class Dock final : public RobotAction {
   Phase phase_ = Phase::kApproach;
   bool searched_ = false, touched_ = false;
   std::string first_miss_;
-  std::vector<std::size_t> peck_start_;
-  int pecks_ = 0;
+  // The search's waypoints, one peck after the other: [begin, descent) moves
+  // over above the peck, [descent, ascent) comes down, [ascent, end) goes up.
+  struct Peck {
+    std::size_t begin, descent, ascent, end;
+  };
+  std::vector<Eigen::VectorXd> search_waypoints_;
+  std::vector<Peck> pecks_list_;
+  int pecks_ = 0, peck_ = 0;
+  bool backing_off_ = false;
   WaypointFollower follower_;
   KinematicsCache kin_;
 };
@@ -701,6 +744,7 @@ class Stow final : public RobotAction {
   Stow(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx) {
     speed_ = a.literal<double>("speed_rad_s");
     raise_m_ = a.literal<double>("raise_m");
+    if (a.has("path")) path_ = a.input<DockPath>("path");
   }
 
  private:
@@ -713,6 +757,10 @@ class Stow final : public RobotAction {
     if (home.size() != q.size()) return Status::kSuccess;  // the arm has grown: nothing to return to
     if ((home - q).cwiseAbs().maxCoeff() < 0.02) return Status::kSuccess;
     std::vector<Eigen::VectorXd> waypoints;
+    if (retrace(q, home, waypoints)) {
+      follower_.start(std::move(waypoints), speed_, 0.05, 0.01, 4.0, robot.now());
+      return on_running();
+    }
     // Straight up first, clear of the target, then joint space home.
     const ChainKinematics& kin = kin_.get(robot.chain());
     Pose up = kin.end_dock(q);
@@ -740,7 +788,52 @@ class Stow final : public RobotAction {
   }
   void on_halted() override { hold_here(ctx_.robot()); }
 
+  // Back out the way the arm came in: from the waypoint of the last dock
+  // path nearest the joints, backwards along its approach and transit, then
+  // home. A straight joint-space line home from a dock configuration can
+  // sweep the arm through the table or the target (it passes near the
+  // straight-down posture), and an arm that pushes on the table turns the
+  // rig on its pivot. The table is level and the rig turns about a vertical
+  // axis, so the way in stays clear of the table however far the rig has
+  // turned since. False (plain stow) without a path, or when the arm is not
+  // on it (more than 0.6 rad from every waypoint: an old path; a capture
+  // search may have left the arm a few tenths of a radian off it).
+  bool retrace(const Eigen::VectorXd& q, const Eigen::VectorXd& home, std::vector<Eigen::VectorXd>& out) {
+    if (!path_.is_reference()) return false;
+    const DockPath* p = nullptr;
+    try {
+      p = &path_.get();
+    } catch (const exec::NodeFailure&) {
+      return false;  // no path yet (the first attempt)
+    }
+    std::vector<const Eigen::VectorXd*> way;
+    for (const auto& w : p->transit) way.push_back(&w);
+    for (const auto& w : p->approach) way.push_back(&w);
+    std::size_t nearest = way.size();
+    double best = 0.6;
+    for (std::size_t i = 0; i < way.size(); ++i) {
+      if (way[i]->size() != q.size()) return false;
+      const double d = (*way[i] - q).cwiseAbs().maxCoeff();
+      if (d < best) {
+        best = d;
+        nearest = i;
+      }
+    }
+    if (nearest == way.size()) {
+      context().log("info", *this, "not on the last dock path: straight up, then home");
+      return false;
+    }
+    context().log("info", *this, fmt::format("back along the last dock path from its waypoint {} of {}", nearest + 1,
+                                             way.size()));
+    for (std::size_t i = nearest + 1; i-- > 0;) out.push_back(*way[i]);
+    const Eigen::VectorXd from = out.back();
+    const int n = std::max(1, static_cast<int>(std::ceil((home - from).cwiseAbs().maxCoeff() / 0.05)));
+    for (int i = 1; i <= n; ++i) out.push_back(from + (home - from) * (static_cast<double>(i) / n));
+    return true;
+  }
+
   double speed_ = 0.6, raise_m_ = 0.05;
+  exec::Input<DockPath> path_;
   WaypointFollower follower_;
   KinematicsCache kin_;
 };
@@ -831,8 +924,9 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .input<double>("timeout_s", 40.0, "fail with timeout after this long")
             .greater_than(0)
             .input<double>("search_m", 0.0,
-                           "after a miss, peck for the capture envelope this far either way across the bar "
-                           "(arm-base y, in the target's dock plane), where the rig carries the target (0: off)")
+                           "after a miss (in contact, or in the air), peck for the capture envelope this far either "
+                           "way across the bar (the mating pose shifted along arm-base y), where the rig carries "
+                           "the target (0: off)")
             .at_least(0)
             .input<double>("search_step_m", 0.004, "peck spacing (the envelope is 4 mm)")
             .greater_than(0)
@@ -862,11 +956,15 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .input<bool>("move", true, "false: only aggregate")
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Aggregate>(a, ctx); }));
   r.add(exec::NodeType("stow", exec::NodeKind::kAction,
-                       "Returns the arm to its search pose (the joints at the start), straight up first")
+                       "Returns the arm to its search pose (the joints at the start): back along the last dock path "
+                       "when given and the arm is on it, otherwise straight up first")
             .input<double>("speed_rad_s", 0.6, "joint speed")
             .greater_than(0)
             .input<double>("raise_m", 0.05, "first move the end dock up this much")
             .at_least(0)
+            .input<DockPath>("path", "the last dock path (e.g. \"{path}\"): when the arm is on it, back out along "
+                                     "it the way it came, then home (the first attempt has none yet)")
+            .optional()
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Stow>(a, ctx); }));
 }
 

@@ -32,15 +32,35 @@ WaypointFollower::State WaypointFollower::step(world::Robot& robot, double now_s
     arc_.push_back(0);
     for (std::size_t i = 1; i < waypoints_.size(); ++i)
       arc_.push_back(arc_.back() + (waypoints_[i] - waypoints_[i - 1]).cwiseAbs().maxCoeff());
+    // Corners: where the polyline turns, the reference's joint velocity
+    // would jump (an impulse the rig feels on its pivot); the speed through
+    // a corner is held to what keeps that jump within kCornerJump.
+    corners_.clear();
+    for (std::size_t i = 1; i + 1 < waypoints_.size(); ++i) {
+      const double a = arc_[i] - arc_[i - 1], b = arc_[i + 1] - arc_[i];
+      if (a < 1e-9 || b < 1e-9) continue;
+      const double jump = ((waypoints_[i + 1] - waypoints_[i]) / b - (waypoints_[i] - waypoints_[i - 1]) / a)
+                              .cwiseAbs()
+                              .maxCoeff();
+      const double v_corner = jump > 1e-9 ? kCornerJump / jump : speed_;
+      if (v_corner < speed_) corners_.push_back({arc_[i], v_corner});
+    }
   }
   const double total = arc_.back();
   const double dt = std::max(0.0, now_s - last_s_time_);
   last_s_time_ = now_s;
-  // Trapezoidal profile: accelerate, cruise, brake to stop at the end.
+  // Trapezoidal profile: accelerate, cruise, brake to stop at the end and
+  // to the corner speed before each corner.
   const double remaining = total - s_;
   const double v_brake = std::sqrt(std::max(0.0, 2 * accel_ * remaining));
-  const double v_target = std::min(speed_, v_brake);
+  double v_target = std::min(speed_, v_brake);
+  for (const Corner& c : corners_) {
+    if (c.s < s_ - 1e-12) continue;
+    v_target = std::min(v_target, std::sqrt(c.v * c.v + 2 * accel_ * (c.s - s_)));
+    if (c.s - s_ > speed_ * speed_ / (2 * accel_)) break;  // farther corners cannot bind yet
+  }
   v_ = v_ < v_target ? std::min(v_target, v_ + accel_ * dt) : std::max(v_target, v_ - accel_ * dt);
+  v_ = std::min(v_, v_target + 1e-12);  // a corner reached with dt too coarse to brake fully: no faster
   s_ = std::min(total, s_ + v_ * dt);
   if (remaining > 0 && v_ < 1e-3 && s_ < total) s_ = std::min(total, s_ + 1e-3 * dt);
   // The reference on the polyline.

@@ -37,7 +37,9 @@ class RobotAction : public exec::StatefulActionNode {
 // the waypoint polyline (joint space) with a trapezoidal speed profile
 // (accel_rad_s2, speed_rad_s, both on the largest joint) and is commanded
 // every tick: smooth starts and stops keep the arm's reaction on the rig
-// small, so that pivot friction holds the rig where it was centred. Arrived
+// small, so that pivot friction holds the rig where it was centred; where
+// the polyline turns (a via, the transit meeting the approach) it slows so
+// that no joint's speed jumps by more than 0.02 rad/s. Arrived
 // when the reference is at the end and every joint within final_tol of it;
 // stalled when the arm lags the reference by more than lag_tol for stall_s.
 class WaypointFollower {
@@ -53,6 +55,11 @@ class WaypointFollower {
  private:
   std::vector<Eigen::VectorXd> waypoints_;  // waypoints_[0]: where the arm was
   std::vector<double> arc_;                 // cumulative max-norm length at each waypoint
+  struct Corner {
+    double s, v;  // where on the arc, the speed allowed through it
+  };
+  std::vector<Corner> corners_;             // in arc order
+  static constexpr double kCornerJump = 0.02;  // rad/s: largest jump of a joint's speed at a corner
   std::size_t index_ = 0;
   double speed_ = 0.5, accel_ = 0.6, lag_tol_ = 0.03, final_tol_ = 0.01, stall_s_ = 3;
   double s_ = 0, v_ = 0, last_s_time_ = -1;

@@ -2,8 +2,12 @@
 // with search_m): under hardware_like noise the rig turns on its pivot while
 // the arm moves and carries the target across the bar, out of the 4 mm
 // capture envelope; the dock node then pecks across the bar and latches.
-// A seed that missed before the search (dock_miss: outside the capture envelope) docks,
-// lifts and holds with missions/dock.yaml, and says it latched on the search.
+// A seed whose first approach misses (dock_miss: outside the capture
+// envelope, in contact) docks, lifts and holds with missions/dock.yaml and
+// says it latched on the search; on a tilted dock (C-3 right) a miss ends in
+// the air beside the face, and the search starts all the same. (The seeds
+// are the ones that miss with the code as it is: a change that makes them
+// dock at once needs new ones.)
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -25,9 +29,9 @@ fs::path scratch(const std::string& name) {
 }
 
 TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
-  const fs::path out = scratch("c3back_5001");
+  const fs::path out = scratch("c1near_1003");
   const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
-                         "/missions/scenarios/table1.yaml#C-3 back' --seed 5001 --out " + (out / "run").string(),
+                         "/missions/scenarios/table1.yaml#C-1 near' --seed 1003 --out " + (out / "run").string(),
                      out / "log.txt");
   const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
   const std::string log = testing::read_text(out / "log.txt");
@@ -43,7 +47,7 @@ TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
 
 TEST(HwDockSearch, OffByDefault) {
   // Without search_m the dock fails at once with dock_miss, as before.
-  const fs::path out = scratch("c3back_5001_nosearch");
+  const fs::path out = scratch("c1near_1003_nosearch");
   std::string mission = testing::read_text(kSrc + "/missions/dock.yaml");
   const std::string key = ", search_m:";
   const auto at = mission.find(key);
@@ -55,13 +59,26 @@ TEST(HwDockSearch, OffByDefault) {
   }
   testing::run_dock6d("run " + (out / "dock.yaml").string() + " --world " + kSrc +
           "/missions/worlds/default.yaml --noise hardware_like --scenario '" + kSrc +
-          "/missions/scenarios/table1.yaml#C-3 back' --seed 5001 --out " + (out / "run").string(),
+          "/missions/scenarios/table1.yaml#C-1 near' --seed 1003 --out " + (out / "run").string(),
       out / "log.txt");
   const std::string log = testing::read_text(out / "log.txt");
   const std::string trace = testing::read_text(out / "run" / "trace.jsonl");
   EXPECT_EQ(log.find("searching across the bar"), std::string::npos);
   // The first dock fails with dock_miss (the mission's retry may dock later).
   EXPECT_NE(trace.find("\"code\":\"dock_miss\""), std::string::npos) << log;
+}
+
+TEST(HwDockSearch, AMissInTheAirBesideATiltedDockSearchesToo) {
+  const fs::path out = scratch("c3right_8001");
+  const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
+                                         "/missions/scenarios/table1.yaml#C-3 right' --seed 8001 --out " +
+                                         (out / "run").string(),
+                                     out / "log.txt");
+  const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
+  const std::string log = testing::read_text(out / "log.txt");
+  EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
+  EXPECT_TRUE(s.docked && s.lifted) << log;
+  EXPECT_NE(log.find("(no contact): searching across the bar"), std::string::npos) << log;
 }
 
 }  // namespace
