@@ -24,10 +24,13 @@ double SearchController::step(double t_s, double dt_s, double measured_wheel_rad
       phase_ = Phase::kPrepare;
       [[fallthrough]];
     case Phase::kPrepare:
-      command_ = ramp_towards(command_, ready, w.ramp_rate_rad_s2, dt_s);
+      if (ramp_ < 0) ramp_ = w.ramp_rate_rad_s2;
+      command_ = ramp_towards(command_, ready, ramp_, dt_s);
       if (command_ == ready) {
         command_ = jump_to;  // line 14: jump to produce force
         ++jumps_;
+        if (o_.slow_after_jumps > 0 && jumps_ % o_.slow_after_jumps == 0)
+          ramp_ = std::max(std::min(ramp_, o_.min_ramp_rate_rad_s2), 0.5 * ramp_);
         phase_ = Phase::kCoast;
         phase_start_s_ = t_s;
       }

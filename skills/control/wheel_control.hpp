@@ -58,6 +58,14 @@ struct SearchOptions {
   // +1: the search turns the rig the way an upward jump does; -1 the other
   // way (ramp up to v_max, jump down to v_min).
   int direction = +1;
+  // In a valley of the rig's orbit (a table that is not level) the ramp
+  // back after a jump can slip the rig back as far as the jump took it,
+  // jump after jump; nothing the search sees tells it so. After every
+  // slow_after_jumps jumps without the marker the ramp rate is halved (down
+  // to min_ramp_rate_rad_s2): slower ramps hold the rig where the jump left
+  // it. 0: never.
+  int slow_after_jumps = 12;
+  double min_ramp_rate_rad_s2 = 1.0;
 };
 
 class SearchController {
@@ -67,6 +75,7 @@ class SearchController {
   // caller stops when the blob is seen.
   double step(double t_s, double dt_s, double measured_wheel_rad_s);
   int jumps() const { return jumps_; }
+  double ramp_rate_rad_s2() const { return ramp_; }
   void reset() { *this = SearchController(o_); }
 
  private:
@@ -76,6 +85,7 @@ class SearchController {
   double command_ = 0;
   double phase_start_s_ = 0;
   int jumps_ = 0;
+  double ramp_ = -1;  // the ramp rate now (the option's until the first slowing)
 };
 
 struct JumpCentringOptions {

@@ -28,6 +28,8 @@ class Search final : public RobotAction {
     options_.wheel = wheel_limits(a);
     options_.coast_s = a.literal<double>("coast_s");
     options_.direction = a.literal<int>("direction") >= 0 ? 1 : -1;
+    options_.slow_after_jumps = a.literal<int>("slow_after_jumps");
+    options_.min_ramp_rate_rad_s2 = a.literal<double>("min_ramp_rate_rad_s2");
     timeout_s_ = a.literal<double>("timeout_s");
     confirm_frames_ = a.literal<int>("confirm_frames");
   }
@@ -54,8 +56,9 @@ class Search final : public RobotAction {
     // Look before turning: the marker may be in view already.
     if (frames_ < confirm_frames_ + 1 && elapsed() < 1.0) return Status::kRunning;
     if (elapsed() > timeout_s_)
-      return fail(codes::kTimeout, fmt::format("marker not seen in {} s of search ({} jumps)", timeout_s_,
-                                               controller_.jumps()));
+      return fail(codes::kTimeout, fmt::format("marker not seen in {} s of search ({} jumps, ramps at {:.1f} rad/s^2 "
+                                               "by the end)",
+                                               timeout_s_, controller_.jumps(), controller_.ramp_rate_rad_s2()));
     world::Robot& robot = ctx_.robot();
     robot.command_wheel_speed(controller_.step(robot.now(), dt, robot.wheel_speed()));
     return Status::kRunning;
@@ -255,6 +258,13 @@ void register_centring_nodes(exec::Registry& r, SkillContext& ctx) {
       .input<double>("coast_s", 2.5, "after a jump, let the rig coast this long before ramping back")
       .at_least(0)
       .input<int>("direction", 1, "+1: turn the way an upward jump does; -1: the other way")
+      .input<int>("slow_after_jumps", control::SearchOptions{}.slow_after_jumps,
+                  "halve the ramp rate after every this many jumps without the marker (a valley of the orbit "
+                  "slips the rig back on fast ramps; 0: never)")
+      .at_least(0)
+      .input<double>("min_ramp_rate_rad_s2", control::SearchOptions{}.min_ramp_rate_rad_s2,
+                     "the ramp rate is not halved below this")
+      .greater_than(0)
       .input<double>("timeout_s", 400.0, "fail with code timeout after this long")
       .greater_than(0)
       .input<int>("confirm_frames", 2, "frames in a row with the marker seen")

@@ -21,6 +21,7 @@ struct ToyRig {
   double angle = 0, rate = 0, wheel = 0, command = 0;
   double t = 0, next_frame = 0;
   double pixel_noise = 0;
+  double valley_nm = 0;  // a table that is not level: -valley_nm sin(angle) pulls the rig to angle 0
   std::mt19937_64 rng{7};
   int up_jumps = 0, down_jumps = 0;
   double last_command = 0;
@@ -29,7 +30,7 @@ struct ToyRig {
     const double want = (command - wheel) * wheel_inertia / dt;
     const double tau = std::clamp(want, -torque_limit, torque_limit);
     wheel += tau / wheel_inertia * dt;
-    const double drive = -tau;  // the reaction acts on the rig
+    const double drive = -tau - valley_nm * std::sin(angle);  // the reaction acts on the rig
     if (std::abs(rate) < 1e-6 && std::abs(drive) <= static_nm) {
       rate = 0;
     } else {
@@ -107,6 +108,44 @@ TEST(SearchController, TurnsTheRigOneWayAndTheOtherWithTheOtherDirection) {
     const double back = direction > 0 ? max_angle : -min_angle;
     EXPECT_LT(back, 0.01) << "the gentle ramps slipped it back";
   }
+}
+
+// A search from the bottom of a valley of the orbit (a table that is not
+// level pulls the rig back to angle 0 with valley_nm sin(angle)): where it
+// ends after `seconds` (rad, the distance from the bottom) and its ramp rate.
+struct ValleySearch {
+  double out_rad;
+  double ramp_rad_s2;
+  int jumps;
+};
+ValleySearch search_in_valley(int slow_after_jumps, double seconds) {
+  ToyRig rig;
+  rig.valley_nm = 0.05;
+  SearchOptions o;
+  o.wheel.ramp_rate_rad_s2 = 4.0;  // the search node's default
+  o.slow_after_jumps = slow_after_jumps;
+  SearchController search(o);
+  double control_t = 0;
+  while (rig.t < seconds) {
+    if (rig.t >= control_t) {
+      rig.set_command(search.step(rig.t, 0.01, rig.wheel));
+      control_t += 0.01;
+    }
+    rig.step(0.001);
+  }
+  return {std::abs(rig.angle), search.ramp_rate_rad_s2(), search.jumps()};
+}
+
+TEST(SearchController, SlowerRampsAfterJumpsWithoutTheMarkerKeepMoreOfEachJumpInAValley) {
+  const ValleySearch fixed = search_in_valley(0, 240);
+  const ValleySearch slowing = search_in_valley(4, 240);
+  EXPECT_DOUBLE_EQ(fixed.ramp_rad_s2, 4.0);
+  // Halved after jumps 4 and 8 (4 -> 2 -> 1), then held at the floor.
+  EXPECT_DOUBLE_EQ(slowing.ramp_rad_s2, 1.0);
+  EXPECT_GE(slowing.jumps, 9);
+  EXPECT_LT(slowing.jumps, fixed.jumps) << "slower ramps, fewer jumps in the same time";
+  // The fast ramps slip the rig back most of the way after every jump.
+  EXPECT_GT(slowing.out_rad, 1.4 * fixed.out_rad) << fixed.out_rad << " vs " << slowing.out_rad;
 }
 
 TEST(JumpCentring, CentresFromBothSidesWithJumpsUpAndDown) {
