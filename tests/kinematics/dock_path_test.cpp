@@ -24,6 +24,13 @@ k::Pose target_for(const k::ChainKinematics& kin, const Eigen::VectorXd& q_goal)
   return kin.end_dock(q_goal) * m::mated_connection(0.0).inverse();
 }
 
+// The default world's search pose (the arm folded into a Z over the table).
+Eigen::VectorXd search_pose() {
+  Eigen::VectorXd q(6);
+  q << -60, 0, 85, 60, 0, -85;
+  return q * M_PI / 180;
+}
+
 struct Planner {
   m::Chain chain = m::load_default_arm(2);
   k::ChainKinematics kin{chain};
@@ -157,9 +164,7 @@ TEST(DockPathPlanner, TiltsTheAxisWithinTheEnvelopeWhenTheLocatedOneCannotBeFoll
   k::Pose target = k::Pose::Identity();
   target.translation() << -0.0009, 0.0300, -0.3092;
   target.linear() = rot(-1.49, -0.48, 93.21);
-  Eigen::VectorXd q_now(6);
-  q_now << -60, 0, 85, 60, 0, -85;
-  q_now *= M_PI / 180;
+  const Eigen::VectorXd q_now = search_pose();
   DockPathOptions straight;
   straight.tilt_steps = 0;
   std::string why;
@@ -199,9 +204,7 @@ TEST(DockPathPlanner, PrefersADirectTransitToAViaOne) {
                                        0.019659269157702823)
                         .normalized()
                         .toRotationMatrix();
-  Eigen::VectorXd q_now(6);
-  q_now << -60, 0, 85, 60, 0, -85;
-  q_now *= M_PI / 180;
+  const Eigen::VectorXd q_now = search_pose();
   DockPathOptions nearest;
   nearest.via_penalty = 0;
   std::string why;
