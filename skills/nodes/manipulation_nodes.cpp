@@ -636,8 +636,8 @@ class Lift final : public RobotAction {
     if (!holding_) {
       const auto s = follower_.step(robot, robot.now());
       if (s == WaypointFollower::State::kStalled)
-        return fail(codes::kLiftFailed, fmt::format("the arm could not lift the target ({:.3f} rad off)",
-                                                    follower_.error_rad()));
+        return fail(codes::kLiftFailed, fmt::format("the arm could not lift the target (joint {} {:.3f} rad off)",
+                                                    follower_.worst_joint(), follower_.error_rad()));
       if (s == WaypointFollower::State::kArrived) {
         holding_ = true;
         hold_start_s_ = robot.now();

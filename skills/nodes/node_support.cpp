@@ -70,7 +70,7 @@ WaypointFollower::State WaypointFollower::step(world::Robot& robot, double now_s
   const Eigen::VectorXd ref = waypoints_[index_] + (waypoints_[index_ + 1] - waypoints_[index_]) * u;
   // Command the reference (a little faster than it moves, so the servo keeps up).
   robot.command_joints(ref, std::max(speed_ * 1.5, 0.2));
-  error_ = (ref - q).cwiseAbs().maxCoeff();
+  error_ = (ref - q).cwiseAbs().maxCoeff(&worst_joint_);
   if (s_ >= total) {
     if ((waypoints_.back() - q).cwiseAbs().maxCoeff() <= final_tol_) return State::kArrived;
   }

@@ -51,6 +51,7 @@ class WaypointFollower {
   std::size_t index() const { return index_; }
   std::size_t size() const { return waypoints_.size(); }
   double error_rad() const { return error_; }
+  int worst_joint() const { return static_cast<int>(worst_joint_); }  // the joint error_rad() is of
 
  private:
   std::vector<Eigen::VectorXd> waypoints_;  // waypoints_[0]: where the arm was
@@ -64,6 +65,7 @@ class WaypointFollower {
   double speed_ = 0.5, accel_ = 0.6, lag_tol_ = 0.03, final_tol_ = 0.01, stall_s_ = 3;
   double s_ = 0, v_ = 0, last_s_time_ = -1;
   double lag_since_s_ = -1, error_ = 0;
+  Eigen::Index worst_joint_ = 0;
 };
 
 }  // namespace dock6d::skills::nodes
