@@ -449,12 +449,14 @@ class Dock final : public RobotAction {
     }
     return Status::kRunning;
   }
-  // The rig turns on its pivot while the arm moves (the joints' gear play
-  // shakes it loose), carrying the target across the bar (arm-base y) by an
-  // amount no sensor sees once the camera is this close. A peck search
-  // along that direction in the target's dock plane: lift search_lift_m,
-  // step search_step_m across, come down past the mating pose as the
-  // approach does, latch on contact; +-1, +-2, ... steps out to search_m.
+  // The rig turns on its pivot while the arm moves (the arm's centre of
+  // mass shifting over a pivot on a table that is not level, against little
+  // friction), carrying the target across the bar (arm-base y) by an amount
+  // no sensor sees once the camera is this close. A peck search along that
+  // direction: lift search_lift_m off the dock axis, shift the mating pose
+  // search_step_m along y, come down past it as the approach does, latch on
+  // contact; +-1, +-2, ... steps out to search_m (half a step either way
+  // along the bar first).
   bool start_search(const std::string& why) {
     searched_ = true;
     first_miss_ = why;
