@@ -428,14 +428,12 @@ class Dock final : public RobotAction {
         const Peck& pk = pecks_list_[static_cast<std::size_t>(peck_)];
         const std::size_t at = pk.begin + follower_.index();  // the waypoint the follower heads for
         if (contact && !backing_off_ && at >= pk.descent && at < pk.ascent) {
-          follower_.start({search_waypoints_[pk.descent - 1]}, search_speed_, 0.02, 0.006, 3.0, now);
-          backing_off_ = true;
+          back_off(now);
           break;
         }
         const auto s = follower_.step(robot, now);
         if (s == WaypointFollower::State::kStalled && !backing_off_ && at < pk.ascent) {
-          follower_.start({search_waypoints_[pk.descent - 1]}, search_speed_, 0.02, 0.006, 3.0, now);
-          backing_off_ = true;
+          back_off(now);
           break;
         }
         if (s == WaypointFollower::State::kArrived || s == WaypointFollower::State::kStalled) {
@@ -545,6 +543,12 @@ class Dock final : public RobotAction {
                                                  search_waypoints_.begin() + static_cast<std::ptrdiff_t>(pk.end)),
                     search_speed_, 0.02, 0.006, 3.0, now);
     backing_off_ = false;
+  }
+  // Ends peck peck_ early: straight back up to above it, then the next peck.
+  void back_off(double now) {
+    const std::size_t above = pecks_list_[static_cast<std::size_t>(peck_)].descent - 1;
+    follower_.start({search_waypoints_[above]}, search_speed_, 0.02, 0.006, 3.0, now);
+    backing_off_ = true;
   }
   Status miss(const std::string& why) {
     world::Robot& robot = ctx_.robot();
@@ -774,8 +778,7 @@ class Stow final : public RobotAction {
       waypoints.clear();
       qq = q;
     }
-    const int n = std::max(2, static_cast<int>(std::ceil((home - qq).cwiseAbs().maxCoeff() / 0.05)));
-    for (int i = 1; i <= n; ++i) waypoints.push_back(qq + (home - qq) * (static_cast<double>(i) / n));
+    append_joint_line(qq, home, 2, waypoints);
     follower_.start(std::move(waypoints), speed_, 0.05, 0.01, 4.0, robot.now());
     return on_running();
   }
@@ -790,14 +793,22 @@ class Stow final : public RobotAction {
   }
   void on_halted() override { hold_here(ctx_.robot()); }
 
+  // A straight joint-space line from `from` (excluded) to `to`, a waypoint
+  // every 0.05 rad of the largest joint and at least min_steps.
+  static void append_joint_line(const Eigen::VectorXd& from, const Eigen::VectorXd& to, int min_steps,
+                                std::vector<Eigen::VectorXd>& out) {
+    const int n = std::max(min_steps, static_cast<int>(std::ceil((to - from).cwiseAbs().maxCoeff() / 0.05)));
+    for (int i = 1; i <= n; ++i) out.push_back(from + (to - from) * (static_cast<double>(i) / n));
+  }
+
   // Back out the way the arm came in: from the waypoint of the last dock
   // path nearest the joints, backwards along its approach and transit, then
   // home. A straight joint-space line home from a dock configuration can
   // sweep the arm through the table or the target (it passes near the
   // straight-down posture), and an arm that pushes on the table turns the
-  // rig on its pivot. The table is level and the rig turns about a vertical
-  // axis, so the way in stays clear of the table however far the rig has
-  // turned since. False (plain stow) without a path, or when the arm is not
+  // rig on its pivot. The rig turns about an axis normal to the table, so
+  // the way in stays clear of the table however far the rig has turned
+  // since. False (plain stow) without a path, or when the arm is not
   // on it (more than 0.6 rad from every waypoint: an old path; a capture
   // search may have left the arm a few tenths of a radian off it).
   bool retrace(const Eigen::VectorXd& q, const Eigen::VectorXd& home, std::vector<Eigen::VectorXd>& out) {
@@ -829,8 +840,7 @@ class Stow final : public RobotAction {
                                              way.size()));
     for (std::size_t i = nearest + 1; i-- > 0;) out.push_back(*way[i]);
     const Eigen::VectorXd from = out.back();
-    const int n = std::max(1, static_cast<int>(std::ceil((home - from).cwiseAbs().maxCoeff() / 0.05)));
-    for (int i = 1; i <= n; ++i) out.push_back(from + (home - from) * (static_cast<double>(i) / n));
+    append_joint_line(from, home, 1, out);
     return true;
   }
 
