@@ -255,7 +255,7 @@ class ViewTarget final : public RobotAction {
     const Eigen::Vector3d tag_in_dock = ctx_.target().dock_in_tag.inverse().translation();
     auto tracker = docking::make_tracking_solver(kin);
     const Eigen::VectorXd q_now = robot.joint_positions();
-    std::string why = "no pose that sees the tag is in reach";
+    const std::string why = "no pose that sees the tag is in reach";
     const Eigen::VectorXd& q_dock = p.approach.back();
     const Eigen::Vector3d normal = target.linear().col(2);
     const world::CameraIntrinsics k = ctx_.perception().intrinsics();
@@ -324,7 +324,10 @@ class ViewTarget final : public RobotAction {
       follower_.start(std::move(best_waypoints), speed_, 0.04, 0.008, stall_s_, robot.now());
       return on_running();
     }
-    return fail(codes::kIkUnreachable, why);
+    // The second look is a refinement: without a view pose the next
+    // locate looks from where the arm is (it saw the tag there).
+    context().log("info", *this, why + ": staying");
+    return Status::kSuccess;
   }
   Status on_running() override {
     begin_tick();
@@ -359,10 +362,11 @@ class Dock final : public RobotAction {
     search_step_m_ = a.literal<double>("search_step_m");
     search_lift_m_ = a.literal<double>("search_lift_m");
     search_speed_ = a.literal<double>("search_speed_rad_s");
+    probe_m_ = a.literal<double>("probe_m");
   }
 
  private:
-  enum class Phase { kApproach, kLatch, kSearch };
+  enum class Phase { kApproach, kProbe, kLatch, kSearch };
   Status on_start() override {
     reset_tick();
     begin_tick();
@@ -388,14 +392,22 @@ class Dock final : public RobotAction {
         // In contact near the end of the approach, or arrived, or blocked by
         // the target (stalled in contact): try the latch.
         const bool near_end = follower_.index() + 2 >= follower_.size();
-        if (s == WaypointFollower::State::kArrived || (s == WaypointFollower::State::kStalled && robot.dock_status().contact) ||
-            (near_end && robot.dock_status().contact)) {
-          robot.command_latch(true);
-          phase_ = Phase::kLatch;
-          latch_start_s_ = now;
+        const bool contact = robot.dock_status().contact;
+        if (s == WaypointFollower::State::kArrived && !contact && probe_m_ > 0 && start_probe(now)) break;
+        if (s == WaypointFollower::State::kArrived || (s == WaypointFollower::State::kStalled && contact) ||
+            (near_end && contact)) {
+          start_latch(now);
         } else if (s == WaypointFollower::State::kStalled) {
           return miss("the approach stalled before contact");
         }
+        break;
+      }
+      case Phase::kProbe: {
+        // On down the axis until the docks touch (a guarded move): the
+        // located depth is off by a few mm (the camera's scale, the gear
+        // play under the arm's weight), so the end dock can stop short.
+        const auto s = follower_.step(robot, now);
+        if (robot.dock_status().contact || s != WaypointFollower::State::kMoving) start_latch(now);
         break;
       }
       case Phase::kLatch: {
@@ -405,7 +417,8 @@ class Dock final : public RobotAction {
           context().log("info", *this, "latched");
           return Status::kSuccess;
         }
-        if (now - latch_start_s_ > latch_timeout_s_) {
+        // The latch reports why it did not close (or never reports: wait).
+        if (!st.message.empty() || now - latch_start_s_ > latch_timeout_s_) {
           const std::string why = st.message.empty() ? "the latch did not close" : st.message;
           // A miss in contact (the docks met beside each other) or in the
           // air (on a tilted dock the shift across the bar is also a shift
@@ -446,6 +459,38 @@ class Dock final : public RobotAction {
       }
     }
     return Status::kRunning;
+  }
+  // Hold where the docks met (pressing on past the mating pose pushes the
+  // rig round on its pivot and the docks slide apart) and close the latch.
+  void start_latch(double now) {
+    world::Robot& robot = ctx_.robot();
+    if (robot.dock_status().contact) hold_here(robot);
+    robot.command_latch(true);
+    phase_ = Phase::kLatch;
+    latch_start_s_ = now;
+  }
+  // Arrived at the end of the approach without touching: on along the axis,
+  // up to probe_m further, slowly.
+  bool start_probe(double now) {
+    world::Robot& robot = ctx_.robot();
+    const DockPath& p = path_.get();
+    const ChainKinematics& kin = kin_.get(robot.chain());
+    auto tracker = docking::make_tracking_solver(kin);
+    const Pose from = kin.end_dock(p.approach.back());
+    Pose to = from;
+    to.translation() -= p.target_dock.linear().col(2) * probe_m_;
+    Eigen::VectorXd q = p.approach.back();
+    std::vector<Eigen::VectorXd> waypoints;
+    std::string why_not;
+    const int steps = std::max(1, static_cast<int>(std::ceil(probe_m_ / 0.001)));
+    if (!docking::cartesian_segment(*tracker, from, to, steps, q, waypoints, 0.0015, 1.5 * M_PI / 180, 0.3, &why_not) ||
+        waypoints.empty())
+      return false;
+    follower_.start(std::move(waypoints), search_speed_ * 0.5, 0.02, 0.006, 2.0, now);
+    phase_ = Phase::kProbe;
+    context().log("info", *this, fmt::format("no contact at the end of the approach: on down the axis up to {:.0f} mm",
+                                             probe_m_ * 1000));
+    return true;
   }
   // The rig turns on its pivot while the arm moves (the arm's centre of
   // mass shifting over a pivot on a table that is not level, against little
@@ -500,7 +545,7 @@ class Dock final : public RobotAction {
     for (const Eigen::Vector3d& d : moves) {
       Pose above = up, down = down0;
       above.translation() += d;
-      down.translation() += d;
+      down.translation() += d - n * probe_m_;  // as deep as the probe: each peck stops on a touch
       // A peck out of reach is skipped: back to where the last one ended.
       const std::size_t size = waypoints.size();
       const Eigen::VectorXd q_before = q;
@@ -561,7 +606,7 @@ class Dock final : public RobotAction {
 
   exec::Input<DockPath> path_;
   double speed_ = 0.25, latch_timeout_s_ = 1.5, timeout_s_ = 40;
-  double search_m_ = 0, search_step_m_ = 0.004, search_lift_m_ = 0.003, search_speed_ = 0.25;
+  double search_m_ = 0, search_step_m_ = 0.004, search_lift_m_ = 0.003, search_speed_ = 0.25, probe_m_ = 0.006;
   double latch_start_s_ = 0;
   Phase phase_ = Phase::kApproach;
   bool searched_ = false, touched_ = false;
@@ -946,6 +991,10 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .greater_than(0)
             .input<double>("search_speed_rad_s", 0.25, "joint speed while searching")
             .greater_than(0)
+            .input<double>("probe_m", 0.006,
+                           "no contact at the end of the approach: on down the axis this much further until the "
+                           "docks touch (the pecks of the search go as deep); 0: no further")
+            .at_least(0)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Dock>(a, ctx); }));
   r.add(exec::NodeType("lift", exec::NodeKind::kAction,
                        "Lifts the docked target clear (back out along the dock axis, or straight up) and holds it; fails with lift_failed")

@@ -4,7 +4,7 @@
 // capture envelope; the dock node then pecks across the bar and latches.
 // A seed whose first approach misses (dock_miss: outside the capture
 // envelope, in contact) docks, lifts and holds with missions/dock.yaml and
-// says it latched on the search; on a tilted dock (C-3 right) a miss ends in
+// says it latched on the search; on a tilted dock (C-3 right 8003) a miss ends in
 // the air beside the face, and the search starts all the same. (The seeds
 // are the ones that miss with the code as it is: a change that makes them
 // dock at once needs new ones.)
@@ -69,9 +69,9 @@ TEST(HwDockSearch, OffByDefault) {
 }
 
 TEST(HwDockSearch, AMissInTheAirBesideATiltedDockSearchesToo) {
-  const fs::path out = scratch("c3right_8001");
+  const fs::path out = scratch("c3right_8003");
   const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
-                                         "/missions/scenarios/table1.yaml#C-3 right' --seed 8001 --out " +
+                                         "/missions/scenarios/table1.yaml#C-3 right' --seed 8003 --out " +
                                          (out / "run").string(),
                                      out / "log.txt");
   const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
@@ -79,6 +79,56 @@ TEST(HwDockSearch, AMissInTheAirBesideATiltedDockSearchesToo) {
   EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
   EXPECT_TRUE(s.docked && s.lifted) << log;
   EXPECT_NE(log.find("(no contact): searching across the bar"), std::string::npos) << log;
+}
+
+// The probe: an approach that ends short of the face without touching (the
+// located depth a few mm off: C-3 back, seed 5047, missed this way on every
+// attempt until the mission ran out of time) goes on down the axis and
+// latches at the touch; with probe_m 0 the same seed misses at the end of
+// its first approach.
+std::string dock_mission_with(const std::string& dock_params) {
+  std::string mission = testing::read_text(kSrc + "/missions/dock.yaml");
+  const std::string key = "search_m: 0.028";
+  const auto at = mission.find(key);
+  if (at == std::string::npos) return "";
+  mission.replace(at, key.size(), key + dock_params);
+  return mission;
+}
+
+TEST(HwDockSearch, AnApproachThatStopsShortGoesOnDownTheAxisAndLatches) {
+  const fs::path out = scratch("c3back_5047");
+  const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
+                                         "/missions/scenarios/table1.yaml#C-3 back' --seed 5047 --out " +
+                                         (out / "run").string(),
+                                     out / "log.txt");
+  const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
+  const std::string log = testing::read_text(out / "log.txt");
+  EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
+  EXPECT_TRUE(s.docked && s.lifted) << log;
+  const auto probe = log.find("no contact at the end of the approach: on down the axis up to 6 mm");
+  ASSERT_NE(probe, std::string::npos) << log;
+  // The next thing the dock node says is that it latched.
+  const auto next = log.find("dock[", log.find('\n', probe));
+  ASSERT_NE(next, std::string::npos) << log;
+  EXPECT_EQ(log.substr(log.find(": ", next) + 2, 8), "latched\n") << log;
+
+  const fs::path off = scratch("c3back_5047_noprobe");
+  std::string mission = dock_mission_with(", probe_m: 0");
+  // The first approach is all this needs to see.
+  const auto limit = mission.find("max_time_s: 900");
+  if (limit != std::string::npos) mission.replace(limit, 15, "max_time_s: 60");
+  ASSERT_FALSE(mission.empty()) << "missions/dock.yaml no longer sets search_m: 0.028";
+  {
+    std::ofstream f(off / "dock.yaml");
+    f << mission;
+  }
+  testing::run_dock6d("run " + (off / "dock.yaml").string() + " --world " + kSrc +
+                          "/missions/worlds/default.yaml --noise hardware_like --scenario '" + kSrc +
+                          "/missions/scenarios/table1.yaml#C-3 back' --seed 5047 --out " + (off / "run").string(),
+                      off / "log.txt");
+  const std::string log_off = testing::read_text(off / "log.txt");
+  EXPECT_EQ(log_off.find("on down the axis"), std::string::npos) << log_off;
+  EXPECT_NE(log_off.find("the docks are not in contact (no contact)"), std::string::npos) << log_off;
 }
 
 }  // namespace
