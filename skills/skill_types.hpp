@@ -33,6 +33,10 @@ struct DockPath {
   // line would pass through the target): a longer swing of the arm, which
   // turns the rig more on its pivot.
   bool transit_via = false;
+  // The docked pair can be lifted from the dock configuration with the
+  // proximal joints (DockPathOptions::lift_check_m); false when no
+  // workable configuration allowed it.
+  bool liftable = true;
   std::string solver;
 };
 

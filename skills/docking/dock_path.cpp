@@ -117,10 +117,24 @@ bool proximal_move(const world::kinematics::ChainKinematics& kin, const world::m
       const Eigen::Vector3d d = goal - e.translation();
       err = d.norm();
       if (err < 1e-5) break;
-      // Damped least squares on the position rows, proximal joints only.
-      const Eigen::MatrixXd jp = j.topLeftCorner(3, n_free);
-      const Eigen::Matrix3d a = jp * jp.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
-      Eigen::VectorXd dq = jp.transpose() * a.ldlt().solve(d);
+      // Damped least squares on the position rows, proximal joints only;
+      // a joint on its stop that the step would push further is left out
+      // (the others make up for it).
+      Eigen::MatrixXd jp = j.topLeftCorner(3, n_free);
+      Eigen::VectorXd dq;
+      for (int pass = 0; pass < n_free; ++pass) {
+        const Eigen::Matrix3d a = jp * jp.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
+        dq = jp.transpose() * a.ldlt().solve(d);
+        bool dropped = false;
+        for (int k = 0; k < n_free; ++k) {
+          const bool at_lo = q[k] <= kin.lower()[k] + 1e-6 && dq[k] < 0, at_hi = q[k] >= kin.upper()[k] - 1e-6 && dq[k] > 0;
+          if ((at_lo || at_hi) && jp.col(k).squaredNorm() > 0) {
+            jp.col(k).setZero();
+            dropped = true;
+          }
+        }
+        if (!dropped) break;
+      }
       const double big = dq.cwiseAbs().maxCoeff();
       if (big > 0.1) dq *= 0.1 / big;  // small steps near a singularity
       q.head(n_free) += dq;
@@ -136,6 +150,24 @@ bool proximal_move(const world::kinematics::ChainKinematics& kin, const world::m
     out.push_back(q);
   }
   return true;
+}
+
+Eigen::Vector3d lift_direction(const Pose& end_dock) {
+  const Eigen::Vector3d out = -end_dock.linear().col(2);
+  const Eigen::Vector3d dir = out.z() >= 0.5 ? out : Eigen::Vector3d::UnitZ();
+  return dir / dir.z();
+}
+
+bool proximal_lift(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
+                   const Eigen::VectorXd& q, double height_m, std::vector<Eigen::VectorXd>& out, std::string* why_not) {
+  const Eigen::Vector3d move = lift_direction(kin.end_dock(q)) * height_m;
+  const std::size_t size = out.size();
+  for (const double step : {0.005, 0.001}) {
+    out.resize(size);
+    if (proximal_move(kin, chain, q, move, step, out, why_not)) return true;
+  }
+  out.resize(size);
+  return false;
 }
 
 namespace {
@@ -355,15 +387,21 @@ std::optional<DockPath> plan_for(const world::kinematics::ChainKinematics& kin, 
         continue;
       }
       path->solver = solver.name();
+      if (o.lift_check_m > 0) {
+        std::vector<Eigen::VectorXd> lift;
+        path->liftable = proximal_lift(kin, chain, path->approach.back(), o.lift_check_m, lift, nullptr);
+      }
       // Prefer the dock pose nearest the current joints, and a direct
-      // transit to one through a via (the via's swing turns the rig).
-      const bool via = path->transit_via;
-      const double distance = configuration_cost(kin, path->approach.back(), q_now) + (via ? o.via_penalty : 0.0);
+      // transit to one through a via (the via's swing turns the rig), and
+      // one the pair can be lifted from.
+      const bool via = path->transit_via, liftable = path->liftable;
+      const double distance = configuration_cost(kin, path->approach.back(), q_now) + (via ? o.via_penalty : 0.0) +
+                              (liftable ? 0.0 : o.unliftable_penalty);
       if (distance < best_distance) {
         best_distance = distance;
         best = std::move(path);
       }
-      if (!via) break;  // the nearest workable configuration of this twist with a direct transit
+      if (!via && liftable) break;  // the nearest workable configuration of this twist with a direct transit
     }
   }
   if (!best && why_not) {

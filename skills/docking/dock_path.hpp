@@ -69,6 +69,13 @@ struct DockPathOptions {
   // long swing of the arm turns the rig on its pivot (degrees, measured),
   // so a direct transit to a slightly farther configuration is better.
   double via_penalty = 5.0;
+  // A dock configuration from which the docked pair cannot be lifted
+  // lift_check_m with the proximal joints (proximal_move along
+  // lift_direction: a pitch joint on its stop, or the arm stretched out)
+  // is taken only when no other is workable; this is added to its cost.
+  // 0 m: no check.
+  double lift_check_m = 0.06;
+  double unliftable_penalty = 20.0;
   int tilt_steps = 2;
   double tilt_step_rad = 1.0 * M_PI / 180;
 };
@@ -95,6 +102,20 @@ double worst_face_clearance(const world::kinematics::ChainKinematics& kin, const
 bool proximal_move(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
                    const Eigen::VectorXd& q_start, const Eigen::Vector3d& displacement, double step_m,
                    std::vector<Eigen::VectorXd>& out, std::string* why_not);
+
+// Which way to lift a docked pair whose end dock is at `end_dock` (arm-base
+// frame, z up): out along the dock axis when it points within 60 deg of up
+// (straight off a tilted support: its normal is the target's axis),
+// otherwise straight up. Scaled so that its z is 1: `h * lift_direction`
+// rises h.
+Eigen::Vector3d lift_direction(const Pose& end_dock);
+
+// The lift of a docked pair at joints q by `height_m` along
+// lift_direction with proximal_move: in 5 mm steps, or in 1 mm steps where
+// the arm is close to stretched out or a joint sits on its stop (a joint
+// moves fast for little lift there, and the 5 mm steps jump).
+bool proximal_lift(const world::kinematics::ChainKinematics& kin, const world::model::Chain& chain,
+                   const Eigen::VectorXd& q, double height_m, std::vector<Eigen::VectorXd>& out, std::string* why_not);
 
 // The end-dock pose mated with `target` at twist k of `twists`.
 Pose mated_pose(const Pose& target, int k, int twists);

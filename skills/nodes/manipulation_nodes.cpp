@@ -143,6 +143,7 @@ class PlanDock final : public exec::SyncActionNode {
     options_.min_face_clearance_m = a.literal<double>("min_face_clearance_m");
     options_.tilt_steps = a.literal<int>("tilt_steps");
     options_.tilt_step_rad = a.literal<double>("tilt_step_deg") * M_PI / 180;
+    options_.lift_check_m = a.literal<double>("lift_check_m");
   }
 
  private:
@@ -160,13 +161,14 @@ class PlanDock final : public exec::SyncActionNode {
     auto path = docking::plan_dock_path(kin, robot.chain(), *solver, *tracker, target_.get(), robot.joint_positions(), options_, &why);
     if (!path) return fail(codes::kIkUnreachable, why);
     context().log("info", *this,
-                  fmt::format("path: {} transit + {} approach waypoints ({}), dock residual {:.3f} mm{}",
+                  fmt::format("path: {} transit + {} approach waypoints ({}), dock residual {:.3f} mm{}{}",
                               path->transit.size(), path->approach.size(), solver_,
                               path->dock_position_error_m * 1000,
                               path->axis_tilt_rad > 0
                                   ? fmt::format(", along an axis tilted {:.1f} deg from the located one",
                                                 path->axis_tilt_rad * 180 / M_PI)
-                                  : std::string()));
+                                  : std::string(),
+                              path->liftable ? "" : "; no workable dock configuration leaves a proximal lift"));
     out_.set(std::move(*path));
     return Status::kSuccess;
   }
@@ -645,11 +647,8 @@ class Lift final : public RobotAction {
     const Pose from = kin.end_dock(q);
     // Lift with the joints before the last module, the docked pair held as
     // it mated (no new contact between the arm's last module and the
-    // target), out along the dock axis when it points within 60 deg of up
-    // (straight off a tilted support: its normal is the target's axis),
-    // otherwise straight up; far enough to rise height_m.
-    const Eigen::Vector3d out = -from.linear().col(2);  // the arm-base z is up
-    const Eigen::Vector3d dir = out.z() >= 0.5 ? out : Eigen::Vector3d::UnitZ();
+    // target), along docking::lift_direction, far enough to rise height_m.
+    const Eigen::Vector3d dir = docking::lift_direction(from);
     std::vector<Eigen::VectorXd> waypoints;
     std::string why;
     // With the proximal joints first; then with every joint, the end dock
@@ -657,25 +656,28 @@ class Lift final : public RobotAction {
     // the arm where the proximal joints alone do not reach); then the same
     // for a shorter lift (clear of the table is what counts).
     bool planned = false;
-    std::string why_all;
+    std::string why_all, how;
     for (const double h : {height_m_, 0.6 * height_m_, 0.4 * height_m_}) {
       waypoints.clear();
-      if (docking::proximal_move(kin, robot.chain(), q, dir * (h / dir.z()), 0.005, waypoints, &why)) {
+      if (docking::proximal_lift(kin, robot.chain(), q, h, waypoints, &why)) {
         planned = true;
+        how = fmt::format("{:.0f} mm with the proximal joints", h * 1000);
         break;
       }
       waypoints.clear();
       Pose to = from;
-      to.translation() += dir * (h / dir.z());
+      to.translation() += dir * h;
       Eigen::VectorXd qq = q;
       auto tracker = docking::make_tracking_solver(kin);
-      const int steps = std::max(2, static_cast<int>(std::ceil(h / dir.z() / 0.005)));
+      const int steps = std::max(2, static_cast<int>(std::ceil(h * dir.norm() / 0.005)));
       if (docking::cartesian_segment(*tracker, from, to, steps, qq, waypoints, 0.004, 3 * M_PI / 180, 0.3, &why_all)) {
         planned = true;
+        how = fmt::format("{:.0f} mm with every joint (the proximal ones alone: {})", h * 1000, why);
         break;
       }
     }
     if (!planned) return fail(codes::kLiftFailed, "cannot lift: " + why + "; with every joint: " + why_all);
+    context().log("info", *this, "lifting " + how);
     follower_.start(std::move(waypoints), speed_, 0.03, 0.01, 3.0, robot.now());
     holding_ = false;
     return on_running();
@@ -938,6 +940,10 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .input<double>("tilt_step_deg", docking::DockPathOptions{}.tilt_step_rad * 180 / M_PI,
                            "tilt step (keep tilt_steps x step inside the dock's angular capture envelope)")
             .greater_than(0)
+            .input<double>("lift_check_m", docking::DockPathOptions{}.lift_check_m,
+                           "prefer dock configurations the docked pair can be lifted this far from with the "
+                           "proximal joints (0: no check)")
+            .at_least(0)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<PlanDock>(a, ctx); }));
   r.add(exec::NodeType("execute", exec::NodeKind::kAction,
                        "Follows the path's transit to the pre-dock pose (halted: the arm holds where it is)")

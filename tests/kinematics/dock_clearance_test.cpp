@@ -117,5 +117,42 @@ TEST(ProximalMove, HoldsTheLastJointAndMovesTheEndDock) {
   EXPECT_NE(why.find("out of reach"), std::string::npos) << why;
 }
 
+// A dock configuration of C-1 near under hardware_like noise (seed 1052,
+// the joint readings at the latch): the arm hangs nearly stretched out, and
+// the second module's first pitch (joint 3) is 1.5 deg from its +90 deg stop,
+// which the lift drives it into. In 5 mm steps the others jump 0.4 rad in
+// the first step (the mission's lift then fell back on every joint and
+// stalled with the target: lift_failed); in 1 mm steps joint 3, clamped on
+// its stop, stalled the plain damped least squares; left out while on its
+// stop, the other proximal joints lift the pair.
+TEST(ProximalMove, LeavesOutAJointOnItsStopAndLifts) {
+  const auto chain = world::model::load_default_arm(2);
+  const ChainKinematics kin(chain);
+  Eigen::VectorXd q(6);
+  q << 0.07139, -0.14081, -1.17146, 1.54496, 0.10433, -0.44421;
+  std::vector<Eigen::VectorXd> out;
+  std::string why;
+  EXPECT_FALSE(proximal_move(kin, chain, q, Eigen::Vector3d(0, 0, 0.05), 0.005, out, &why));
+  out.clear();
+  ASSERT_TRUE(proximal_move(kin, chain, q, Eigen::Vector3d(0, 0, 0.05), 0.001, out, &why)) << why;
+  ASSERT_EQ(out.size(), 50u);
+  for (const auto& w : out) {
+    EXPECT_EQ(w[5], q[5]);
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_GE(w[j], kin.lower()[j] - 1e-9);
+      EXPECT_LE(w[j], kin.upper()[j] + 1e-9);
+    }
+  }
+  // Joint 3 ends on its stop, and the end dock has risen 50 mm.
+  EXPECT_NEAR(out.back()[3], kin.upper()[3], 1e-6);
+  const Eigen::Vector3d moved = kin.end_dock(out.back()).translation() - kin.end_dock(q).translation();
+  EXPECT_LT((moved - Eigen::Vector3d(0, 0, 0.05)).norm(), 0.002);
+  // proximal_lift: the same lift along lift_direction (the dock points down
+  // here: straight up).
+  std::vector<Eigen::VectorXd> lift;
+  ASSERT_TRUE(proximal_lift(kin, chain, q, 0.05, lift, &why)) << why;
+  EXPECT_LT((kin.end_dock(lift.back()).translation() - kin.end_dock(out.back()).translation()).norm(), 0.002);
+}
+
 }  // namespace
 }  // namespace dock6d::skills::docking

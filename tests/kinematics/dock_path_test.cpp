@@ -218,5 +218,30 @@ TEST(DockPathPlanner, PrefersADirectTransitToAViaOne) {
   EXPECT_LT((direct->dock.translation() - target.translation()).norm(), 1e-12);
 }
 
+// The planner checks that the docked pair can be lifted from the dock
+// configuration it picks (proximal_lift, lift_check_m), and when none can be
+// it still plans (the lift may yet work with every joint), saying so.
+TEST(DockPathPlanner, ChecksTheLiftFromTheDockConfiguration) {
+  Planner p;
+  k::Pose target = k::Pose::Identity();  // C-1 near as located (hardware_like, seed 1052)
+  target.translation() << -0.0018, 0.0268, -0.3115;
+  target.linear() = (Eigen::AngleAxisd(92.59 * M_PI / 180, Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(-0.32 * M_PI / 180, Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(2.08 * M_PI / 180, Eigen::Vector3d::UnitX()))
+                        .toRotationMatrix();
+  const Eigen::VectorXd q_now = search_pose();
+  std::string why;
+  const auto path = p.plan(target, q_now, DockPathOptions{}, &why);
+  ASSERT_TRUE(path.has_value()) << why;
+  EXPECT_TRUE(path->liftable);
+  std::vector<Eigen::VectorXd> lift;
+  EXPECT_TRUE(proximal_lift(p.kin, p.chain, path->approach.back(), DockPathOptions{}.lift_check_m, lift, &why)) << why;
+  DockPathOptions too_high;
+  too_high.lift_check_m = 1.0;  // out of any configuration's reach
+  const auto anyway = p.plan(target, q_now, too_high, &why);
+  ASSERT_TRUE(anyway.has_value()) << why;
+  EXPECT_FALSE(anyway->liftable);
+}
+
 }  // namespace
 }  // namespace dock6d::skills::docking
