@@ -61,10 +61,6 @@ struct DockPathOptions {
   int transit_samples = 400;         // via configurations tried when the direct transit is blocked
   int candidates_per_twist = 6;      // dock configurations tried per twist (planning time)
   double wrap_margin_rad = 5 * M_PI / 180;  // joints that turn all the way round stay this far from +-pi
-  // When no path follows the located axis: axes tilted by 1..tilt_steps
-  // times tilt_step_rad (eight directions each) are tried, least tilt
-  // first; the dock's capture envelope takes a few degrees between the
-  // normals (4 deg in the default world). 0 steps: the located axis only.
   // Added to a dock configuration's cost when its transit needs a via: the
   // long swing of the arm turns the rig on its pivot (degrees, measured),
   // so a direct transit to a slightly farther configuration is better.
@@ -76,7 +72,16 @@ struct DockPathOptions {
   // 0 m: no check.
   double lift_check_m = 0.06;
   double unliftable_penalty = 20.0;
-  int tilt_steps = 2;
+  // When no path follows the located axis: axes tilted by 1..tilt_steps
+  // times tilt_step_rad (eight directions each) are tried, least tilt
+  // first; the dock's capture envelope takes a few degrees between the
+  // normals (4 deg in the default world). 0 steps: the located axis only.
+  // Up to 4 deg (the envelope's edge: more could not latch were the axis
+  // located right): a tag seen obliquely can give its normal 4-5 deg off
+  // (C-1 far, hardware_like seed 2009: roll -4.6 deg located on a flat
+  // target), and the axis as located is then out of the arm's reach while
+  // the true one is not.
+  int tilt_steps = 4;
   double tilt_step_rad = 1.0 * M_PI / 180;
 };
 

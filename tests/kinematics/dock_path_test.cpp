@@ -243,5 +243,29 @@ TEST(DockPathPlanner, ChecksTheLiftFromTheDockConfiguration) {
   EXPECT_FALSE(anyway->liftable);
 }
 
+// C-1 far as located under hardware_like noise (seed 2009): the tag, seen
+// obliquely, gave the flat target's normal 4.6 deg of roll; along that axis
+// (and axes up to 2 deg off it) the arm cannot come straight down, and every
+// attempt of the mission ended in ik_unreachable. Axes tilted 3 or 4 deg
+// (back towards the true, vertical one) can be followed.
+TEST(DockPathPlanner, TiltsUpToTheEnvelopesEdgeForAnObliquelySeenTag) {
+  Planner p;
+  k::Pose target = k::Pose::Identity();
+  target.translation() << 0.0007, 0.0248, -0.3120;
+  target.linear() = (Eigen::AngleAxisd(92.15 * M_PI / 180, Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(-2.21 * M_PI / 180, Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(-4.55 * M_PI / 180, Eigen::Vector3d::UnitX()))
+                        .toRotationMatrix();
+  std::string why;
+  DockPathOptions two;
+  two.tilt_steps = 2;
+  EXPECT_FALSE(p.plan(target, search_pose(), two, &why).has_value());
+  const DockPathOptions o;
+  const auto path = p.plan(target, search_pose(), o, &why);
+  ASSERT_TRUE(path.has_value()) << why;
+  EXPECT_GT(path->axis_tilt_rad, 2.5 * M_PI / 180);
+  EXPECT_LE(path->axis_tilt_rad, 4 * M_PI / 180 + 1e-9);
+}
+
 }  // namespace
 }  // namespace dock6d::skills::docking
