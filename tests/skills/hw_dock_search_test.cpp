@@ -4,7 +4,7 @@
 // capture envelope; the dock node then pecks across the bar and latches.
 // A seed whose first approach misses (dock_miss: outside the capture
 // envelope, in contact) docks, lifts and holds with missions/dock.yaml and
-// says it latched on the search; on a tilted dock (C-3 right 8003) a miss ends in
+// says it latched on the search; on a tilted dock (C-3 right 8033) a miss ends in
 // the air beside the face, and the search starts all the same. (The seeds
 // are the ones that miss with the code as it is: a change that makes them
 // dock at once needs new ones.)
@@ -69,9 +69,9 @@ TEST(HwDockSearch, OffByDefault) {
 }
 
 TEST(HwDockSearch, AMissInTheAirBesideATiltedDockSearchesToo) {
-  const fs::path out = scratch("c3right_8003");
+  const fs::path out = scratch("c3right_8033");
   const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
-                                         "/missions/scenarios/table1.yaml#C-3 right' --seed 8003 --out " +
+                                         "/missions/scenarios/table1.yaml#C-3 right' --seed 8033 --out " +
                                          (out / "run").string(),
                                      out / "log.txt");
   const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
