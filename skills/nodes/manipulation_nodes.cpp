@@ -958,7 +958,8 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
   r.add(exec::NodeType("view_target", exec::NodeKind::kAction,
                        "Moves the arm so its camera looks straight down the target dock's normal at the tag "
                        "from close by, in the planned mating orientation: a locate from there cancels the "
-                       "joints' gear play out of the final approach")
+                       "joints' gear play out of the final approach (stays put when no such pose is in reach, "
+                       "or all are farther than max_distance_rad from the dock configuration)")
             .input<Pose>("target", "the located target dock (arm-base frame)")
             .input<DockPath>("path", "a path from plan_dock (its dock orientation and pre-dock joints)")
             .input<double>("distance_m", 0.09, "camera to tag along the target's normal")
@@ -977,8 +978,9 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .greater_than(0)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<ViewTarget>(a, ctx); }));
   r.add(exec::NodeType("dock", exec::NodeKind::kAction,
-                       "Final approach along the dock axis, latch, verify; fails with dock_miss (and backs "
-                       "out to the pre-dock pose) when the latch does not hold")
+                       "Final approach along the dock axis (on down it up to probe_m when it ends without a "
+                       "touch), latch where the docks meet, verify; after a miss a capture search (search_m); "
+                       "fails with dock_miss (and backs out to the pre-dock pose) when the latch does not hold")
             .input<DockPath>("path", "the path from plan_dock")
             .input<double>("speed_rad_s", 0.12, "joint speed on the approach")
             .greater_than(0)

@@ -94,14 +94,17 @@ TEST(Results, TelemetryHasHeaderAndInfiniteBlobError) {
   const auto path = std::filesystem::temp_directory_path() / "dock6d_telemetry_test.csv";
   TelemetryWriter w;
   ASSERT_TRUE(w.open(path.string(), 3));
-  w.row(0.5, 0.1, 12.0, Eigen::Vector2d(0.25, -0.5), std::numeric_limits<double>::infinity());
+  w.row(0.5, 0.1, 12.0, Eigen::Vector2d(0.25, -0.5), std::numeric_limits<double>::infinity(),
+        Eigen::Vector3d(0.0034, -0.0012, 0.0675));
   w.close();
   std::ifstream in(path);
   std::string header, line;
   std::getline(in, header);
   std::getline(in, line);
-  EXPECT_EQ(header, "t_s,rig_angle_rad,wheel_speed_rad_s,q0_rad,q1_rad,q2_rad,blob_error_px");
-  EXPECT_EQ(line, "0.5000,0.100000,12.0000,0.25000,-0.50000,,inf");
+  EXPECT_EQ(header,
+            "t_s,rig_angle_rad,wheel_speed_rad_s,q0_rad,q1_rad,q2_rad,blob_error_px,dock_offset_x_mm,dock_offset_y_mm,"
+            "dock_offset_z_mm");
+  EXPECT_EQ(line, "0.5000,0.100000,12.0000,0.25000,-0.50000,,inf,3.40,-1.20,67.50");
 }
 
 }  // namespace

@@ -239,7 +239,7 @@ int run_robot_mission(const MissionRunOptions& o) {
       next_telemetry += o.telemetry_period_s;
       const world::TruthSnapshot t = world->truth();
       telemetry.row(t.time_s, t.rig_angle_rad, t.wheel_speed_rad_s, world->true_joint_positions(),
-                    context.last_blob_error_px);
+                    context.last_blob_error_px, (t.end_dock_in_table.inverse() * t.target_dock_in_table).translation());
     }
     if (video) video->capture(*world);
   };

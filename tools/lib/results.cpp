@@ -93,12 +93,13 @@ bool TelemetryWriter::open(const std::string& path, int max_dof) {
   max_dof_ = max_dof;
   out_ << "t_s,rig_angle_rad,wheel_speed_rad_s";
   for (int i = 0; i < max_dof_; ++i) out_ << ",q" << i << "_rad";
-  out_ << ",blob_error_px\n";
+  out_ << ",blob_error_px,dock_offset_x_mm,dock_offset_y_mm,dock_offset_z_mm\n";
   return true;
 }
 
 void TelemetryWriter::row(double t_s, double rig_angle_rad, double wheel_speed_rad_s,
-                          const Eigen::VectorXd& joints_rad, double blob_error_px) {
+                          const Eigen::VectorXd& joints_rad, double blob_error_px,
+                          const Eigen::Vector3d& dock_offset_m) {
   if (!out_) return;
   out_ << number(t_s, 4) << ',' << number(rig_angle_rad, 6) << ',' << number(wheel_speed_rad_s, 4);
   for (int i = 0; i < max_dof_; ++i) {
@@ -106,7 +107,9 @@ void TelemetryWriter::row(double t_s, double rig_angle_rad, double wheel_speed_r
     if (i < joints_rad.size()) out_ << number(joints_rad[i], 5);
   }
   // An infinite blob error (nothing seen) is written as "inf".
-  out_ << ',' << (std::isinf(blob_error_px) ? std::string("inf") : number(blob_error_px, 2)) << '\n';
+  out_ << ',' << (std::isinf(blob_error_px) ? std::string("inf") : number(blob_error_px, 2));
+  for (int i = 0; i < 3; ++i) out_ << ',' << number(dock_offset_m[i] * 1000, 2);
+  out_ << '\n';
 }
 
 void TelemetryWriter::close() {

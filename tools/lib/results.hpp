@@ -47,8 +47,11 @@ class TelemetryWriter {
   // (aggregation) gets its new joints in extra columns declared up front by
   // max_dof; rows with fewer joints leave them empty.
   bool open(const std::string& path, int max_dof);
+  // dock_offset_m: the target dock's centre in the end dock's frame (ground
+  // truth: x, y across the face, z out of it), for reading how far off an
+  // approach came in.
   void row(double t_s, double rig_angle_rad, double wheel_speed_rad_s,
-           const Eigen::VectorXd& joints_rad, double blob_error_px);
+           const Eigen::VectorXd& joints_rad, double blob_error_px, const Eigen::Vector3d& dock_offset_m);
   void close();
   bool is_open() const { return out_.is_open(); }
 
