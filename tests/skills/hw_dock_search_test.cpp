@@ -28,18 +28,35 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
-  const fs::path out = scratch("c1near_1003");
-  const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
-                         "/missions/scenarios/table1.yaml#C-1 near' --seed 1003 --out " + (out / "run").string(),
-                     out / "log.txt");
-  const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
-  const std::string log = testing::read_text(out / "log.txt");
-  EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
+// missions/dock.yaml on one table1.yaml row and seed under hardware_like.
+struct HwRun {
+  int rc = -1;
+  tools::RunSummary summary;
+  std::string log;
+};
+HwRun run_dock(const std::string& row, int seed, const std::string& name) {
+  const fs::path out = scratch(name);
+  HwRun r;
+  r.rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
+                                 "/missions/scenarios/table1.yaml#" + row + "' --seed " + std::to_string(seed) +
+                                 " --out " + (out / "run").string(),
+                             out / "log.txt");
+  r.summary = tools::read_summary_json((out / "run" / "summary.json").string());
+  r.log = testing::read_text(out / "log.txt");
+  return r;
+}
+void expect_docked_and_lifted(const HwRun& r) {
+  const tools::RunSummary& s = r.summary;
+  EXPECT_EQ(r.rc, 0) << s.failure_reason << ": " << s.failure_message;
   EXPECT_EQ(s.status, "success") << s.failure_reason << ": " << s.failure_message;
-  EXPECT_TRUE(s.docked);
-  EXPECT_TRUE(s.lifted);
-  EXPECT_LT(s.dock_error_mm, 6.0);
+  EXPECT_TRUE(s.docked && s.lifted) << r.log;
+}
+
+TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
+  const HwRun r = run_dock("C-1 near", 1003, "c1near_1003");
+  const std::string& log = r.log;
+  expect_docked_and_lifted(r);
+  EXPECT_LT(r.summary.dock_error_mm, 6.0);
   // It was the search that found the envelope (the plain approach misses here).
   EXPECT_NE(log.find("searching across the bar"), std::string::npos) << log;
   EXPECT_NE(log.find("latched on the search"), std::string::npos) << log;
@@ -69,15 +86,9 @@ TEST(HwDockSearch, OffByDefault) {
 }
 
 TEST(HwDockSearch, AMissInTheAirBesideATiltedDockSearchesToo) {
-  const fs::path out = scratch("c3right_8033");
-  const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
-                                         "/missions/scenarios/table1.yaml#C-3 right' --seed 8033 --out " +
-                                         (out / "run").string(),
-                                     out / "log.txt");
-  const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
-  const std::string log = testing::read_text(out / "log.txt");
-  EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
-  EXPECT_TRUE(s.docked && s.lifted) << log;
+  const HwRun r = run_dock("C-3 right", 8033, "c3right_8033");
+  const std::string& log = r.log;
+  expect_docked_and_lifted(r);
   EXPECT_NE(log.find("(no contact): searching across the bar"), std::string::npos) << log;
 }
 
@@ -96,15 +107,9 @@ std::string dock_mission_with(const std::string& dock_params) {
 }
 
 TEST(HwDockSearch, AnApproachThatStopsShortGoesOnDownTheAxisAndLatches) {
-  const fs::path out = scratch("c3back_5047");
-  const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
-                                         "/missions/scenarios/table1.yaml#C-3 back' --seed 5047 --out " +
-                                         (out / "run").string(),
-                                     out / "log.txt");
-  const tools::RunSummary s = tools::read_summary_json((out / "run" / "summary.json").string());
-  const std::string log = testing::read_text(out / "log.txt");
-  EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
-  EXPECT_TRUE(s.docked && s.lifted) << log;
+  const HwRun r = run_dock("C-3 back", 5047, "c3back_5047");
+  const std::string& log = r.log;
+  expect_docked_and_lifted(r);
   const auto probe = log.find("no contact at the end of the approach: on down the axis up to 6 mm");
   ASSERT_NE(probe, std::string::npos) << log;
   // The next thing the dock node says is that it latched.
