@@ -494,14 +494,14 @@ class Dock final : public RobotAction {
                                              probe_m_ * 1000));
     return true;
   }
-  // The rig turns on its pivot while the arm moves (the arm's centre of
-  // mass shifting over a pivot on a table that is not level, against little
-  // friction), carrying the target across the bar (arm-base y) by an amount
-  // no sensor sees once the camera is this close. A peck search along that
+  // The rig turns on its pivot while the arm moves (the arm's swing breaks
+  // the pivot's small static friction, and a table that is not level adds
+  // to it), carrying the target across the bar (arm-base y) by an amount no
+  // sensor sees once the camera is this close. A peck search along that
   // direction: lift search_lift_m off the dock axis, shift the mating pose
-  // search_step_m along y, come down past it as the approach does, latch on
-  // contact; +-1, +-2, ... steps out to search_m (half a step either way
-  // along the bar first).
+  // search_step_m along y, come down past it (as deep as the probe) and
+  // latch on contact; +-1, +-2, ... steps out to search_m (half a step
+  // either way along the bar first).
   bool start_search(const std::string& why) {
     searched_ = true;
     first_miss_ = why;
