@@ -28,21 +28,29 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-// missions/dock.yaml on one table1.yaml row and seed under hardware_like.
+// missions/dock.yaml (or `mission`, a changed copy of it) on one
+// table1.yaml row and seed under hardware_like.
 struct HwRun {
   int rc = -1;
   tools::RunSummary summary;
-  std::string log;
+  std::string log, trace;
 };
-HwRun run_dock(const std::string& row, int seed, const std::string& name) {
+HwRun run_dock(const std::string& row, int seed, const std::string& name, const std::string& mission = "") {
   const fs::path out = scratch(name);
+  std::string file = kSrc + "/missions/dock.yaml";
+  if (!mission.empty()) {
+    file = (out / "dock.yaml").string();
+    std::ofstream f(file);
+    f << mission;
+  }
   HwRun r;
-  r.rc = testing::run_dock6d("run " + kSrc + "/missions/dock.yaml --noise hardware_like --scenario '" + kSrc +
-                                 "/missions/scenarios/table1.yaml#" + row + "' --seed " + std::to_string(seed) +
-                                 " --out " + (out / "run").string(),
+  r.rc = testing::run_dock6d("run " + file + " --world " + kSrc + "/missions/worlds/default.yaml" +
+                                 " --noise hardware_like --scenario '" + kSrc + "/missions/scenarios/table1.yaml#" +
+                                 row + "' --seed " + std::to_string(seed) + " --out " + (out / "run").string(),
                              out / "log.txt");
   r.summary = tools::read_summary_json((out / "run" / "summary.json").string());
   r.log = testing::read_text(out / "log.txt");
+  r.trace = testing::read_text(out / "run" / "trace.jsonl");
   return r;
 }
 void expect_docked_and_lifted(const HwRun& r) {
@@ -64,25 +72,15 @@ TEST(HwDockSearch, HardwareLikeMissDocksOnTheSearch) {
 
 TEST(HwDockSearch, OffByDefault) {
   // Without search_m the dock fails at once with dock_miss, as before.
-  const fs::path out = scratch("c1near_1003_nosearch");
   std::string mission = testing::read_text(kSrc + "/missions/dock.yaml");
   const std::string key = ", search_m:";
   const auto at = mission.find(key);
   ASSERT_NE(at, std::string::npos) << "missions/dock.yaml no longer sets search_m";
   mission.erase(at, mission.find('}', at) - at);
-  {
-    std::ofstream f(out / "dock.yaml");
-    f << mission;
-  }
-  testing::run_dock6d("run " + (out / "dock.yaml").string() + " --world " + kSrc +
-          "/missions/worlds/default.yaml --noise hardware_like --scenario '" + kSrc +
-          "/missions/scenarios/table1.yaml#C-1 near' --seed 1003 --out " + (out / "run").string(),
-      out / "log.txt");
-  const std::string log = testing::read_text(out / "log.txt");
-  const std::string trace = testing::read_text(out / "run" / "trace.jsonl");
-  EXPECT_EQ(log.find("searching across the bar"), std::string::npos);
+  const HwRun r = run_dock("C-1 near", 1003, "c1near_1003_nosearch", mission);
+  EXPECT_EQ(r.log.find("searching across the bar"), std::string::npos);
   // The first dock fails with dock_miss (the mission's retry may dock later).
-  EXPECT_NE(trace.find("\"code\":\"dock_miss\""), std::string::npos) << log;
+  EXPECT_NE(r.trace.find("\"code\":\"dock_miss\""), std::string::npos) << r.log;
 }
 
 TEST(HwDockSearch, AMissInTheAirBesideATiltedDockSearchesToo) {
@@ -117,21 +115,12 @@ TEST(HwDockSearch, AnApproachThatStopsShortGoesOnDownTheAxisAndLatches) {
   ASSERT_NE(next, std::string::npos) << log;
   EXPECT_EQ(log.substr(log.find(": ", next) + 2, 8), "latched\n") << log;
 
-  const fs::path off = scratch("c3back_5047_noprobe");
   std::string mission = dock_mission_with(", probe_m: 0");
+  ASSERT_FALSE(mission.empty()) << "missions/dock.yaml no longer sets search_m: 0.028";
   // The first approach is all this needs to see.
   const auto limit = mission.find("max_time_s: 900");
   if (limit != std::string::npos) mission.replace(limit, 15, "max_time_s: 60");
-  ASSERT_FALSE(mission.empty()) << "missions/dock.yaml no longer sets search_m: 0.028";
-  {
-    std::ofstream f(off / "dock.yaml");
-    f << mission;
-  }
-  testing::run_dock6d("run " + (off / "dock.yaml").string() + " --world " + kSrc +
-                          "/missions/worlds/default.yaml --noise hardware_like --scenario '" + kSrc +
-                          "/missions/scenarios/table1.yaml#C-3 back' --seed 5047 --out " + (off / "run").string(),
-                      off / "log.txt");
-  const std::string log_off = testing::read_text(off / "log.txt");
+  const std::string log_off = run_dock("C-3 back", 5047, "c3back_5047_noprobe", mission).log;
   EXPECT_EQ(log_off.find("on down the axis"), std::string::npos) << log_off;
   EXPECT_NE(log_off.find("the docks are not in contact (no contact)"), std::string::npos) << log_off;
 }
