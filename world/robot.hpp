@@ -38,6 +38,17 @@ struct CameraFrame {
   cv::Mat image;  // CV_8UC3, BGR
 };
 
+// The rig the arm hangs from, as its data sheet gives it: what a skill needs
+// to balance the arm's reaction on the pivot with the wheel (the bar's
+// length, the wheel's inertia; nothing measured).
+struct RigInfo {
+  Eigen::Vector3d pivot_point = Eigen::Vector3d::Zero();  // a point on the pivot axis, arm-base frame
+  Eigen::Vector3d pivot_axis = Eigen::Vector3d::UnitZ();  // unit, arm-base frame; the wheel spins about it
+  double wheel_inertia_kg_m2 = 0;                         // about its spin axis; 0: not known
+  double wheel_max_speed_rad_s = 0;
+  bool known() const { return wheel_inertia_kg_m2 > 0; }
+};
+
 struct DockStatus {
   bool latched = false;   // the end dock holds another dock
   bool contact = false;   // the end dock touches something
@@ -59,6 +70,13 @@ class Robot {
   // max_speed_rad_s (clamped to the joint's own speed limit). Size must
   // equal the chain's DOF.
   virtual void command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) = 0;
+  // The same with a speed for each joint (size = DOF), so that a joint
+  // moving a short way moves slowly rather than getting there early and
+  // stopping: a smooth coordinated move. The default gives every joint the
+  // largest of them.
+  virtual void command_joints_at(const Eigen::VectorXd& target_rad, const Eigen::VectorXd& max_speed_rad_s) {
+    command_joints(target_rad, max_speed_rad_s.size() > 0 ? max_speed_rad_s.maxCoeff() : 0.0);
+  }
 
   // Reaction wheel speed reading and command (rad/s, one direction only:
   // commands are clamped into [0, max]).
@@ -81,6 +99,9 @@ class Robot {
   // Makes the module held by the end dock part of the arm (its joints become
   // commandable). Returns false with a reason when nothing is latched.
   virtual bool aggregate_latched_module(std::string* why_not) = 0;
+
+  // The rig's data sheet (default: not known, and nothing is balanced).
+  virtual RigInfo rig() const { return {}; }
 };
 
 }  // namespace dock6d::world

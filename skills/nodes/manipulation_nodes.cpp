@@ -187,6 +187,7 @@ class PlanDock final : public exec::SyncActionNode {
 class Execute final : public RobotAction {
  public:
   Execute(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx), path_(a.input<DockPath>("path")) {
+    follower_.set_balance(a.literal<bool>("balance_wheel"));
     speed_ = a.literal<double>("speed_rad_s");
     stall_s_ = a.literal<double>("stall_s");
     timeout_s_ = a.literal<double>("timeout_s");
@@ -215,7 +216,7 @@ class Execute final : public RobotAction {
     if (elapsed() > timeout_s_) return fail(codes::kTimeout, "the transit took too long");
     return Status::kRunning;
   }
-  void on_halted() override { hold_here(ctx_.robot()); }
+  void on_halted() override { follower_.hold(ctx_.robot()); }
 
   exec::Input<DockPath> path_;
   double speed_ = 0.3, stall_s_ = 4, timeout_s_ = 60;
@@ -235,6 +236,7 @@ class ViewTarget final : public RobotAction {
  public:
   ViewTarget(exec::NodeArgs& a, SkillContext& ctx)
       : RobotAction(a, ctx), target_(a.input<Pose>("target")), path_(a.input<DockPath>("path")) {
+    follower_.set_balance(a.literal<bool>("balance_wheel"));
     distance_m_ = a.literal<double>("distance_m");
     speed_ = a.literal<double>("speed_rad_s");
     stall_s_ = a.literal<double>("stall_s");
@@ -342,7 +344,7 @@ class ViewTarget final : public RobotAction {
     if (elapsed() > timeout_s_) return fail(codes::kTimeout, "the move to the view pose took too long");
     return Status::kRunning;
   }
-  void on_halted() override { hold_here(ctx_.robot()); }
+  void on_halted() override { follower_.hold(ctx_.robot()); }
 
   exec::Input<Pose> target_;
   exec::Input<DockPath> path_;
@@ -357,6 +359,7 @@ class ViewTarget final : public RobotAction {
 class Dock final : public RobotAction {
  public:
   Dock(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx), path_(a.input<DockPath>("path")) {
+    follower_.set_balance(a.literal<bool>("balance_wheel"));
     speed_ = a.literal<double>("speed_rad_s");
     latch_timeout_s_ = a.literal<double>("latch_timeout_s");
     timeout_s_ = a.literal<double>("timeout_s");
@@ -466,7 +469,8 @@ class Dock final : public RobotAction {
   // rig round on its pivot and the docks slide apart) and close the latch.
   void start_latch(double now) {
     world::Robot& robot = ctx_.robot();
-    if (robot.dock_status().contact) hold_here(robot);
+    if (robot.dock_status().contact) follower_.hold(robot);
+    follower_.stop_balance(robot);
     robot.command_latch(true);
     phase_ = Phase::kLatch;
     latch_start_s_ = now;
@@ -604,7 +608,7 @@ class Dock final : public RobotAction {
     robot.command_joints(path_.get().approach.front(), speed_);
     return fail(codes::kDockMiss, why);
   }
-  void on_halted() override { hold_here(ctx_.robot()); }
+  void on_halted() override { follower_.hold(ctx_.robot()); }
 
   exec::Input<DockPath> path_;
   double speed_ = 0.25, latch_timeout_s_ = 1.5, timeout_s_ = 40;
@@ -631,6 +635,7 @@ class Dock final : public RobotAction {
 class Lift final : public RobotAction {
  public:
   Lift(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx) {
+    follower_.set_balance(a.literal<bool>("balance_wheel"));
     height_m_ = a.literal<double>("height_m");
     speed_ = a.literal<double>("speed_rad_s");
     hold_s_ = a.literal<double>("hold_s");
@@ -713,6 +718,7 @@ class Lift final : public RobotAction {
 class Aggregate final : public RobotAction {
  public:
   Aggregate(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx) {
+    follower_.set_balance(a.literal<bool>("balance_wheel"));
     const auto p = a.literal<std::vector<double>>("reach_position_m");
     const auto r = a.literal<std::vector<double>>("reach_rpy_deg");
     if (p.size() != 3 || r.size() != 3)
@@ -795,6 +801,7 @@ class Aggregate final : public RobotAction {
 class Stow final : public RobotAction {
  public:
   Stow(exec::NodeArgs& a, SkillContext& ctx) : RobotAction(a, ctx) {
+    follower_.set_balance(a.literal<bool>("balance_wheel"));
     speed_ = a.literal<double>("speed_rad_s");
     raise_m_ = a.literal<double>("raise_m");
     if (a.has("path")) path_ = a.input<DockPath>("path");
@@ -838,7 +845,7 @@ class Stow final : public RobotAction {
     }
     return Status::kRunning;
   }
-  void on_halted() override { hold_here(ctx_.robot()); }
+  void on_halted() override { follower_.hold(ctx_.robot()); }
 
   // A straight joint-space line from `from` (excluded) to `to`, a waypoint
   // every 0.05 rad of the largest joint and at least min_steps.
@@ -899,6 +906,10 @@ class Stow final : public RobotAction {
 
 }  // namespace
 
+constexpr const char* kBalanceWheelDoc =
+    "while the arm moves, the wheel takes up the arm's momentum about the pivot so the rig does not turn "
+    "under it (skills/control/rig_balance.hpp; needs the rig's data sheet)";
+
 void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
   r.add(exec::NodeType("locate", exec::NodeKind::kAction,
                        "Target dock pose in the arm-base frame: tag pose x camera calibration x forward "
@@ -954,6 +965,7 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .greater_than(0)
             .input<double>("timeout_s", 60.0, "fail with timeout after this long")
             .greater_than(0)
+            .input<bool>("balance_wheel", true, kBalanceWheelDoc)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Execute>(a, ctx); }));
   r.add(exec::NodeType("view_target", exec::NodeKind::kAction,
                        "Moves the arm so its camera looks straight down the target dock's normal at the tag "
@@ -976,6 +988,7 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
                            "a view pose farther than this (joint-space norm) from the dock configuration is not "
                            "worth the move: the arm stays where it is")
             .greater_than(0)
+            .input<bool>("balance_wheel", true, kBalanceWheelDoc)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<ViewTarget>(a, ctx); }));
   r.add(exec::NodeType("dock", exec::NodeKind::kAction,
                        "Final approach along the dock axis (on down it up to probe_m when it ends without a "
@@ -1003,6 +1016,7 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
                            "no contact at the end of the approach: on down the axis this much further until the "
                            "docks touch (the pecks of the search go as deep); 0: no further")
             .at_least(0)
+            .input<bool>("balance_wheel", true, kBalanceWheelDoc)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Dock>(a, ctx); }));
   r.add(exec::NodeType("lift", exec::NodeKind::kAction,
                        "Lifts the docked target clear (back out along the dock axis, or straight up) and holds it; fails with lift_failed")
@@ -1012,6 +1026,7 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .greater_than(0)
             .input<double>("hold_s", 2.0, "hold it there this long")
             .at_least(0)
+            .input<bool>("balance_wheel", true, kBalanceWheelDoc)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Lift>(a, ctx); }));
   r.add(exec::NodeType("aggregate", exec::NodeKind::kAction,
                        "Makes the docked module part of the arm (6 -> 9 DOF) and moves the new end dock to "
@@ -1023,6 +1038,7 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .input<double>("speed_rad_s", 0.3, "joint speed")
             .greater_than(0)
             .input<bool>("move", true, "false: only aggregate")
+            .input<bool>("balance_wheel", true, kBalanceWheelDoc)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Aggregate>(a, ctx); }));
   r.add(exec::NodeType("stow", exec::NodeKind::kAction,
                        "Returns the arm to its search pose (the joints at the start): back along the last dock path "
@@ -1034,6 +1050,7 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .input<DockPath>("path", "the last dock path (e.g. \"{path}\"): when the arm is on it, back out along "
                                      "it the way it came, then home (the first attempt has none yet)")
             .optional()
+            .input<bool>("balance_wheel", true, kBalanceWheelDoc)
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Stow>(a, ctx); }));
 }
 

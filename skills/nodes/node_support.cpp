@@ -20,6 +20,29 @@ void WaypointFollower::start(std::vector<Eigen::VectorXd> waypoints, double spee
   lag_since_s_ = -1;
   index_ = 0;
   arc_.clear();
+  last_command_.resize(0);
+  // A move started before the last one came to rest: the wheel is off its
+  // base speed (carrying the arm's momentum), so the new move keeps that base.
+  carried_base_ = balancing_ && balancer_ ? balancer_->base_speed() : -1;
+  balancing_ = false;
+}
+
+void WaypointFollower::hold(world::Robot& robot) {
+  robot.command_joints(robot.joint_positions(), 0.5);
+  stop_balance(robot);
+}
+
+void WaypointFollower::stop_balance(world::Robot& robot) {
+  if (balancing_ && balancer_) robot.command_wheel_speed(balancer_->base_speed());
+  balancing_ = false;
+}
+
+Eigen::VectorXd WaypointFollower::reference_at(double s) const {
+  std::size_t i = index_;
+  while (i + 2 < arc_.size() && arc_[i + 1] <= s) ++i;
+  const double seg = arc_[i + 1] - arc_[i];
+  const double u = seg > 1e-12 ? std::clamp((s - arc_[i]) / seg, 0.0, 1.0) : 1.0;
+  return waypoints_[i] + (waypoints_[i + 1] - waypoints_[i]) * u;
 }
 
 WaypointFollower::State WaypointFollower::step(world::Robot& robot, double now_s) {
@@ -30,6 +53,18 @@ WaypointFollower::State WaypointFollower::step(world::Robot& robot, double now_s
     if (waypoints_.front().size() != q.size()) return State::kStalled;
     waypoints_.insert(waypoints_.begin(), q);
     arc_.push_back(0);
+    if (balance_) {
+      const world::RigInfo rig = robot.rig();
+      if (rig.known()) {
+        const world::model::Chain& chain = robot.chain();
+        if (!kin_ || kin_->dof() != chain.dof()) {
+          kin_ = std::make_unique<world::kinematics::ChainKinematics>(chain);
+          balancer_ = std::make_unique<control::RigBalancer>(*kin_, chain, rig);
+        }
+        balancer_->start(carried_base_ >= 0 ? carried_base_ : robot.wheel_speed());
+        balancing_ = true;
+      }
+    }
     for (std::size_t i = 1; i < waypoints_.size(); ++i)
       arc_.push_back(arc_.back() + (waypoints_[i] - waypoints_[i - 1]).cwiseAbs().maxCoeff());
     // Corners: where the polyline turns, the reference's joint velocity
@@ -65,11 +100,21 @@ WaypointFollower::State WaypointFollower::step(world::Robot& robot, double now_s
   if (remaining > 0 && v_ < 1e-3 && s_ < total) s_ = std::min(total, s_ + 1e-3 * dt);
   // The reference on the polyline.
   while (index_ + 2 < arc_.size() && arc_[index_ + 1] <= s_) ++index_;
-  const double seg = arc_[index_ + 1] - arc_[index_];
-  const double u = seg > 1e-12 ? std::clamp((s_ - arc_[index_]) / seg, 0.0, 1.0) : 1.0;
-  const Eigen::VectorXd ref = waypoints_[index_] + (waypoints_[index_ + 1] - waypoints_[index_]) * u;
-  // Command the reference (a little faster than it moves, so the servo keeps up).
-  robot.command_joints(ref, std::max(speed_ * 1.5, 0.2));
+  const Eigen::VectorXd ref = reference_at(s_);
+  // Command where the reference will be one control period on, each joint
+  // at the speed that gets it there in that period: the servo's setpoint
+  // then moves on continuously with the reference. (Commanding the reference
+  // itself with one speed for all joints had every joint dash there and
+  // wait, a start-stop at the control rate whose jolts the pivot's friction
+  // cannot hold: the rig walked under a smoothly planned move.)
+  if (dt > 1e-6) period_ = dt;
+  const double s_ahead = std::min(total, s_ + v_ * period_);
+  const Eigen::VectorXd ahead = reference_at(s_ahead);
+  if (last_command_.size() != ahead.size()) last_command_ = q;
+  const Eigen::VectorXd setpoint_velocity = (ahead - last_command_) / period_;
+  robot.command_joints_at(ahead, (setpoint_velocity.cwiseAbs() * 1.02).cwiseMax(kMinJointSpeed));
+  last_command_ = ahead;
+  if (balancing_) robot.command_wheel_speed(balancer_->wheel_speed(ahead, setpoint_velocity));
   error_ = (ref - q).cwiseAbs().maxCoeff(&worst_joint_);
   if (s_ >= total) {
     if ((waypoints_.back() - q).cwiseAbs().maxCoeff() <= final_tol_) return State::kArrived;

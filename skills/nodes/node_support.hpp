@@ -4,9 +4,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "executive/node.hpp"
+#include "skills/control/rig_balance.hpp"
 #include "skills/skill_context.hpp"
 #include "skills/skill_nodes.hpp"
 
@@ -52,6 +54,15 @@ class WaypointFollower {
   std::size_t size() const { return waypoints_.size(); }
   double error_rad() const { return error_; }
   int worst_joint() const { return static_cast<int>(worst_joint_); }  // the joint error_rad() is of
+  // Balance the arm's reaction on the rig with the wheel while moving
+  // (skills/control/rig_balance.hpp), when the robot's rig data sheet is
+  // known: the wheel speed follows the reference's momentum and is back at
+  // its starting speed when the reference stops. Takes effect at start().
+  void set_balance(bool on) { balance_ = on; }
+  // Puts the wheel back at the speed the move started from (a move cut short).
+  void stop_balance(world::Robot& robot);
+  // Holds the arm where it is (a move cut short) and stops balancing.
+  void hold(world::Robot& robot);
 
  private:
   std::vector<Eigen::VectorXd> waypoints_;  // waypoints_[0]: where the arm was
@@ -61,11 +72,19 @@ class WaypointFollower {
   };
   std::vector<Corner> corners_;             // in arc order
   static constexpr double kCornerJump = 0.02;  // rad/s: largest jump of a joint's speed at a corner
+  static constexpr double kMinJointSpeed = 0.01;  // rad/s: the setpoint speed of a joint that hardly moves
+  Eigen::VectorXd reference_at(double s) const;  // on the polyline, from index_ on
+  double period_ = 0.02;                        // the control period (measured between steps)
+  Eigen::VectorXd last_command_;
   std::size_t index_ = 0;
   double speed_ = 0.5, accel_ = 0.6, lag_tol_ = 0.03, final_tol_ = 0.01, stall_s_ = 3;
   double s_ = 0, v_ = 0, last_s_time_ = -1;
   double lag_since_s_ = -1, error_ = 0;
   Eigen::Index worst_joint_ = 0;
+  bool balance_ = false, balancing_ = false;
+  double carried_base_ = -1;
+  std::unique_ptr<world::kinematics::ChainKinematics> kin_;
+  std::unique_ptr<control::RigBalancer> balancer_;
 };
 
 }  // namespace dock6d::skills::nodes

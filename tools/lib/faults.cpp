@@ -102,12 +102,20 @@ Eigen::VectorXd FaultyRobot::joint_positions() const {
   return q;
 }
 
-void FaultyRobot::command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) {
+Eigen::VectorXd FaultyRobot::miscalibrated(const Eigen::VectorXd& target_rad) const {
   Eigen::VectorXd q = target_rad;
   // The miscalibrated encoder: what the skill commands is off the same way.
   for (const auto& f : plan_.faults)
     if (f.type == "encoder_offset" && f.joint >= 0 && f.joint < q.size()) q[f.joint] -= f.offset_deg * M_PI / 180;
-  inner_.command_joints(q, max_speed_rad_s);
+  return q;
+}
+
+void FaultyRobot::command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) {
+  inner_.command_joints(miscalibrated(target_rad), max_speed_rad_s);
+}
+
+void FaultyRobot::command_joints_at(const Eigen::VectorXd& target_rad, const Eigen::VectorXd& max_speed_rad_s) {
+  inner_.command_joints_at(miscalibrated(target_rad), max_speed_rad_s);
 }
 
 void FaultyRobot::command_wheel_speed(double rad_s) {

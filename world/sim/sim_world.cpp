@@ -1064,6 +1064,16 @@ void SimWorld::command_joints(const Eigen::VectorXd& target_rad, double max_spee
   }
 }
 
+void SimWorld::command_joints_at(const Eigen::VectorXd& target_rad, const Eigen::VectorXd& max_speed_rad_s) {
+  command_joints(target_rad, 0.0);  // checks the size, sets the targets
+  auto& J = impl_->joints;
+  if (max_speed_rad_s.size() != target_rad.size())
+    throw std::invalid_argument(fmt::format("command_joints_at: {} speeds for {} targets", max_speed_rad_s.size(),
+                                            target_rad.size()));
+  for (std::size_t i = 0; i < J.size(); ++i)
+    J[i].speed = std::clamp(max_speed_rad_s[static_cast<Eigen::Index>(i)], 0.0, J[i].spec.max_speed_rad_s);
+}
+
 double SimWorld::wheel_speed() const {
   const double w = dJointGetHingeAngleRate(impl_->wheel_joint);
   const double s = impl_->opt.noise.wheel_speed_noise_rad_s;
@@ -1128,6 +1138,19 @@ DockStatus SimWorld::dock_status() const {
 const model::Chain& SimWorld::chain() const { return impl_->chain; }
 
 bool SimWorld::aggregate_latched_module(std::string* why_not) { return impl_->aggregate(why_not); }
+
+RigInfo SimWorld::rig() const {
+  // The data sheet: the arm base sits at the bar end, R out from the pivot
+  // axis (vertical through the table origin), x along the bar, z up; the
+  // wheel is a dumbbell spinning about z.
+  const auto& o = impl_->opt;
+  RigInfo r;
+  r.pivot_point = Eigen::Vector3d(-o.bar.half_length_m, 0, -o.pivot.height_m);
+  r.pivot_axis = Eigen::Vector3d::UnitZ();
+  r.wheel_inertia_kg_m2 = o.system_a.wheel_mass_kg * o.system_a.wheel_radius_m * o.system_a.wheel_radius_m;
+  r.wheel_max_speed_rad_s = o.system_a.wheel_max_speed_rad_s;
+  return r;
+}
 
 TruthSnapshot SimWorld::truth() const {
   const auto& I = *impl_;

@@ -44,6 +44,7 @@ class SimWorld final : public Robot, public GroundTruth {
   void wait(double dt_s) override;  // steps physics in fixed steps
   Eigen::VectorXd joint_positions() const override;
   void command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) override;
+  void command_joints_at(const Eigen::VectorXd& target_rad, const Eigen::VectorXd& max_speed_rad_s) override;
   double wheel_speed() const override;
   void command_wheel_speed(double rad_s) override;
   std::optional<CameraFrame> camera_frame() override;
@@ -52,6 +53,7 @@ class SimWorld final : public Robot, public GroundTruth {
   DockStatus dock_status() const override;
   const model::Chain& chain() const override;
   bool aggregate_latched_module(std::string* why_not) override;
+  RigInfo rig() const override;
 
   // --- GroundTruth ---
   TruthSnapshot truth() const override;
