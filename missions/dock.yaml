@@ -35,14 +35,14 @@ tree:
                 - view_target: {target: "{coarse}", path: "{coarse_path}"}
             - locate: {out: target, samples: 8}
             - plan_dock: {target: "{target}", out: path, solver: fast}
-            # Half the default speed: the arm's swing turns the rig on its
-            # pivot (its reaction beats the pivot's static friction), and
-            # the faster the swing, the farther (hardware_like, C-3 right:
-            # 4.5 mm of rig turn at the target between the last look and the
-            # pre-dock pose at 0.3 rad/s, 3.4 at 0.15, 2.5 at 0.1).
+            # The arm's swing would turn the rig on its pivot (its reaction
+            # beats the pivot's static friction); the moving nodes have the
+            # wheel take up the arm's momentum (balance_wheel, on by default)
+            # and command the joints smoothly, so the transit goes at the
+            # default speed.
             - reactive_sequence:
                 - target_in_view: {target: "{target}", delta_px: 60}
-                - execute: {path: "{path}", speed_rad_s: 0.15}
+                - execute: {path: "{path}"}
             # What the rig still turns on the way in carries the target
             # across the bar, unseen this close: after a miss (in contact, or
             # in the air beside a tilted dock), peck across the bar for the

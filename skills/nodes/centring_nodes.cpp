@@ -275,7 +275,11 @@ void register_centring_nodes(exec::Registry& r, SkillContext& ctx) {
   exec::NodeType center("center", exec::NodeKind::kAction,
                         "Algorithm 1 lines 2-11: centres the marker in image x (E <= delta) by wheel jumps "
                         "(mode jump) or the paper's simulation PD (mode pd)");
-  wheel_params(center, 2.5)
+  // 1.5 rad/s^2 (was 2.5): on a loose pivot (hardware_like's friction at
+  // 0.6 of nominal, a table that is not level) the 2.5 ramp back after a
+  // jump slipped the rig back farther than the jump moved it; the jump was
+  // then judged the wrong way and the next one flung the marker out of view.
+  wheel_params(center, 1.5)
       .input<std::string>("mode", "jump", "jump (Algorithm 1) or pd (the paper's simulation controller)")
       .one_of({"jump", "pd"})
       .input<double>("delta_px", 12.0, "centred when E <= delta_px")
