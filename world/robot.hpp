@@ -1,8 +1,9 @@
 // The robot interface: everything a skill may know about and do to the
 // robot, and nothing more. Both the ODE world (world/sim/) and the hardware
 // backend (world/hardware/) implement it. It carries only what the hardware
-// could give: encoders, wheel speed, camera frames, dock status and the
-// module chain. Ground truth lives behind world/ground_truth.hpp, which only
+// could give: encoders, wheel speed, camera frames, dock status, the
+// module chain and the rig's data sheet (constants: the pivot axis, the
+// wheel's inertia). Ground truth lives behind world/ground_truth.hpp, which only
 // the evaluator and tests may use.
 //
 // Time comes from the robot: `now()` is the robot's clock and `wait(dt)`

@@ -235,7 +235,7 @@ std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin,
   }
   // Transit: joint space from now to the hover configuration, if the end
   // dock keeps clear of the target (not below the pre-dock height within
-  // 80 mm of its axis) and the joints that turn all the way round keep off
+  // transit_clear_radius_m of its axis) and the joints that turn all the way round keep off
   // their +-pi wrap; otherwise through one via configuration, the shortest
   // clear one of a fixed, seeded sample.
   const Eigen::Vector3d normal = target_dock.linear().col(2);
@@ -248,7 +248,7 @@ std::optional<DockPath> path_from(const world::kinematics::ChainKinematics& kin,
       const Eigen::Vector3d off = kin.end_dock(qi).translation() - target_dock.translation();
       const double height = normal.dot(off);
       const double lateral = (off - normal * height).norm();
-      if (height < o.standoff_m * 0.9 && lateral < 0.08) return false;
+      if (height < o.standoff_m * 0.9 && lateral < o.transit_clear_radius_m) return false;
       if (out) out->push_back(qi);
     }
     return true;

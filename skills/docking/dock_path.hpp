@@ -59,6 +59,11 @@ struct DockPathOptions {
   // fixed, seeded set): the clear one nearest the current joints wins.
   int dock_seeds = 24;
   int transit_samples = 400;         // via configurations tried when the direct transit is blocked
+  // The transit keeps the end dock's centre this far from the target's axis
+  // wherever it is lower than the pre-dock pose: the end module (84 mm
+  // square) beside the target module (84 mm square, 59 mm to a corner)
+  // needs 42 + 59 mm and a little.
+  double transit_clear_radius_m = 0.12;
   int candidates_per_twist = 6;      // dock configurations tried per twist (planning time)
   double wrap_margin_rad = 5 * M_PI / 180;  // joints that turn all the way round stay this far from +-pi
   // Added to a dock configuration's cost when its transit needs a via: the

@@ -144,6 +144,7 @@ class PlanDock final : public exec::SyncActionNode {
     options_.tilt_steps = a.literal<int>("tilt_steps");
     options_.tilt_step_rad = a.literal<double>("tilt_step_deg") * M_PI / 180;
     options_.lift_check_m = a.literal<double>("lift_check_m");
+    options_.transit_clear_radius_m = a.literal<double>("transit_clear_m");
   }
 
  private:
@@ -950,6 +951,10 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .at_least(0)
             .input<double>("tilt_step_deg", docking::DockPathOptions{}.tilt_step_rad * 180 / M_PI,
                            "tilt step (keep tilt_steps x step inside the dock's angular capture envelope)")
+            .greater_than(0)
+            .input<double>("transit_clear_m", docking::DockPathOptions{}.transit_clear_radius_m,
+                           "the transit keeps the end dock's centre this far from the target's axis wherever it is "
+                           "lower than the pre-dock pose (the end module beside the target module)")
             .greater_than(0)
             .input<double>("lift_check_m", docking::DockPathOptions{}.lift_check_m,
                            "prefer dock configurations the docked pair can be lifted this far from with the "

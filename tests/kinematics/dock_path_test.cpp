@@ -133,14 +133,14 @@ TEST(DockPathPlanner, TransitKeepsOutOfTheTarget) {
     for (const auto& w : path->transit) {
       const Eigen::Vector3d d = p.kin.end_dock(w).translation() - target.translation();
       const double h = d.dot(n);
-      EXPECT_FALSE(h < o.standoff_m * 0.9 && (d - h * n).norm() < 0.08) << "start " << t;
+      EXPECT_FALSE(h < o.standoff_m * 0.9 && (d - h * n).norm() < o.transit_clear_radius_m) << "start " << t;
     }
     const Eigen::VectorXd& last = path->transit.back();
     for (int i = 1; i <= 50; ++i) {
       const Eigen::VectorXd qi = q + (last - q) * (i / 50.0);
       const Eigen::Vector3d d = p.kin.end_dock(qi).translation() - target.translation();
       const double h = d.dot(n);
-      if (h < o.standoff_m * 0.9 && (d - h * n).norm() < 0.08) direct_clear = false;
+      if (h < o.standoff_m * 0.9 && (d - h * n).norm() < o.transit_clear_radius_m) direct_clear = false;
     }
     via += !direct_clear;
   }
