@@ -35,11 +35,14 @@ class RobotAction : public exec::StatefulActionNode {
   double last_tick_s_ = -1;
 };
 
-// Follows joint waypoints with command_joints. A reference point moves along
-// the waypoint polyline (joint space) with a trapezoidal speed profile
-// (accel_rad_s2, speed_rad_s, both on the largest joint) and is commanded
-// every tick: smooth starts and stops keep the arm's reaction on the rig
-// small, so that pivot friction holds the rig where it was centred; where
+// Follows joint waypoints with command_joints_at. A reference point moves
+// along the waypoint polyline (joint space) with a trapezoidal speed profile
+// (accel_rad_s2, speed_rad_s, both on the largest joint); every tick the
+// joints are commanded to where it will be one control period on, each at
+// its own speed, so the servos' setpoints move on continuously. Smooth
+// starts and stops keep the arm's reaction on the rig small, so that pivot
+// friction holds the rig where it was centred (and set_balance has the
+// wheel take up what is left); where
 // the polyline turns (a via, the transit meeting the approach) it slows so
 // that no joint's speed jumps by more than 0.02 rad/s. Arrived
 // when the reference is at the end and every joint within final_tol of it;
@@ -57,7 +60,8 @@ class WaypointFollower {
   // Balance the arm's reaction on the rig with the wheel while moving
   // (skills/control/rig_balance.hpp), when the robot's rig data sheet is
   // known: the wheel speed follows the reference's momentum and is back at
-  // its starting speed when the reference stops. Takes effect at start().
+  // its starting speed when the reference stops. Takes effect from the
+  // next start() (at its first step).
   void set_balance(bool on) { balance_ = on; }
   // Puts the wheel back at the speed the move started from (a move cut short).
   void stop_balance(world::Robot& robot);
