@@ -60,7 +60,6 @@ class KinematicsCache {
   std::unique_ptr<ChainKinematics> kin_;
 };
 
-void hold_here(world::Robot& robot) { robot.command_joints(robot.joint_positions(), 0.5); }
 
 // --- locate -----------------------------------------------------------------
 

@@ -27,8 +27,10 @@ void WaypointFollower::start(std::vector<Eigen::VectorXd> waypoints, double spee
   balancing_ = false;
 }
 
+void hold_here(world::Robot& robot) { robot.command_joints(robot.joint_positions(), 0.5); }
+
 void WaypointFollower::hold(world::Robot& robot) {
-  robot.command_joints(robot.joint_positions(), 0.5);
+  hold_here(robot);
   stop_balance(robot);
 }
 

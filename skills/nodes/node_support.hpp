@@ -35,6 +35,9 @@ class RobotAction : public exec::StatefulActionNode {
   double last_tick_s_ = -1;
 };
 
+// Holds the arm where its encoders say it is.
+void hold_here(world::Robot& robot);
+
 // Follows joint waypoints with command_joints_at. A reference point moves
 // along the waypoint polyline (joint space) with a trapezoidal speed profile
 // (accel_rad_s2, speed_rad_s, both on the largest joint); every tick the

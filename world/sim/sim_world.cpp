@@ -1147,7 +1147,7 @@ RigInfo SimWorld::rig() const {
   RigInfo r;
   r.pivot_point = Eigen::Vector3d(-o.bar.half_length_m, 0, -o.pivot.height_m);
   r.pivot_axis = Eigen::Vector3d::UnitZ();
-  r.wheel_inertia_kg_m2 = o.system_a.wheel_mass_kg * o.system_a.wheel_radius_m * o.system_a.wheel_radius_m;
+  r.wheel_inertia_kg_m2 = wheel_spin_inertia();
   r.wheel_max_speed_rad_s = o.system_a.wheel_max_speed_rad_s;
   return r;
 }
