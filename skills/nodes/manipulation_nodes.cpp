@@ -469,8 +469,10 @@ class Dock final : public RobotAction {
   // rig round on its pivot and the docks slide apart) and close the latch.
   void start_latch(double now) {
     world::Robot& robot = ctx_.robot();
-    if (robot.dock_status().contact) follower_.hold(robot);
-    follower_.stop_balance(robot);
+    if (robot.dock_status().contact)
+      follower_.hold_after_touch(robot);
+    else
+      follower_.stop_balance(robot);
     robot.command_latch(true);
     phase_ = Phase::kLatch;
     latch_start_s_ = now;

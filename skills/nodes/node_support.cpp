@@ -34,6 +34,11 @@ void WaypointFollower::hold(world::Robot& robot) {
   stop_balance(robot);
 }
 
+void WaypointFollower::hold_after_touch(world::Robot& robot) {
+  hold_here(robot);
+  balancing_ = false;
+}
+
 void WaypointFollower::stop_balance(world::Robot& robot) {
   if (balancing_ && balancer_) robot.command_wheel_speed(balancer_->base_speed());
   balancing_ = false;

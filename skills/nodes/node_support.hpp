@@ -70,6 +70,13 @@ class WaypointFollower {
   void stop_balance(world::Robot& robot);
   // Holds the arm where it is (a move cut short) and stops balancing.
   void hold(world::Robot& robot);
+  // A move stopped by a touch: holds the arm where it is and leaves the
+  // wheel at the speed it has. The touch took the arm's momentum (into the
+  // target), not the rig, so the wheel keeps what it took up: putting it
+  // back at its starting speed would hand that to the rig, which turns
+  // (0.9 deg on C-3 right, hardware_like seed 8058, from a 1.7 rad/s step).
+  // The next move balances about the speed the wheel has then.
+  void hold_after_touch(world::Robot& robot);
 
  private:
   std::vector<Eigen::VectorXd> waypoints_;  // waypoints_[0]: where the arm was

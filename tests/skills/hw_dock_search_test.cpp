@@ -11,8 +11,12 @@
 // the air beside the face, and the search starts all the same.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "tests/support/dock6d_cli.hpp"
 #include "tools/lib/results.hpp"
@@ -35,6 +39,7 @@ struct HwRun {
   int rc = -1;
   tools::RunSummary summary;
   std::string log, trace;
+  fs::path out;  // the run's folder (summary.json, telemetry.csv, ...)
 };
 // A miscalibrated joint: the fault plan's encoder_offset.
 struct Miscalibrated {
@@ -65,6 +70,7 @@ HwRun run_dock(const std::string& row, int seed, const std::string& name, const 
   r.summary = tools::read_summary_json((out / "run" / "summary.json").string());
   r.log = testing::read_text(out / "log.txt");
   r.trace = testing::read_text(out / "run" / "trace.jsonl");
+  r.out = out / "run";
   return r;
 }
 void expect_docked_and_lifted(const HwRun& r) {
@@ -147,6 +153,54 @@ TEST(HwDockSearch, AnApproachThatStopsShortGoesOnDownTheAxisAndLatches) {
   const std::string log_off = run_dock("C-3 back", 5047, "c3back_5047_noprobe", mission).log;
   EXPECT_EQ(log_off.find("on down the axis"), std::string::npos) << log_off;
   EXPECT_NE(log_off.find("the docks are not in contact (no contact)"), std::string::npos) << log_off;
+}
+
+// The rig's angle and the wheel's speed from a run's telemetry.csv
+// (columns t_s, rig_angle_rad, wheel_speed_rad_s, ...).
+struct TelemetryRow {
+  double t, rig, wheel;
+};
+std::vector<TelemetryRow> read_rig_telemetry(const fs::path& csv) {
+  std::ifstream f(csv);
+  std::string line;
+  std::getline(f, line);  // header
+  std::vector<TelemetryRow> rows;
+  while (std::getline(f, line)) {
+    TelemetryRow r{};
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf", &r.t, &r.rig, &r.wheel) == 3) rows.push_back(r);
+  }
+  return rows;
+}
+
+TEST(HwDockSearch, AMissInContactLeavesTheWheelAsItIs) {
+  // C-3 right, hardware_like seed 8058: the docks meet edge first (the tilt
+  // is located 3 deg off) and the latch fails in contact. The touch stopped
+  // the arm and took its momentum; the wheel was 1.7 rad/s below its base
+  // speed, holding the arm's share. Putting the wheel back at its base
+  // speed then (as a servo stop would want) kicked the rig 0.88 deg round
+  // in the next 1.5 s, carrying the target 7 mm across the bar before the
+  // first peck. Left as it is, the rig turns 0.29 deg.
+  std::string mission = testing::read_text(kSrc + "/missions/dock.yaml");
+  const auto limit = mission.find("max_time_s: 900");
+  ASSERT_NE(limit, std::string::npos);
+  mission.replace(limit, 15, "max_time_s: 76");
+  const HwRun r = run_dock("C-3 right", 8058, "c3right_8058_touch", mission);
+  const std::string miss = "] info /sequence/retry[0]/sequence/dock[9]: latch failed";
+  const auto at = r.log.find(miss);
+  ASSERT_NE(at, std::string::npos) << r.log;
+  const double t_miss = std::stod(r.log.substr(r.log.rfind("[t=", at) + 3));
+  const auto rows = read_rig_telemetry(r.out / "telemetry.csv");
+  const TelemetryRow* before = nullptr;
+  double turn = 0, wheel_step = 0;
+  for (const TelemetryRow& row : rows) {
+    if (row.t <= t_miss - 0.05) before = &row;
+    if (!before || row.t < t_miss || row.t > t_miss + 1.5) continue;
+    turn = std::max(turn, std::abs(row.rig - before->rig));
+    if (row.t <= t_miss + 0.2) wheel_step = std::max(wheel_step, std::abs(row.wheel - before->wheel));
+  }
+  ASSERT_NE(before, nullptr);
+  EXPECT_LT(wheel_step, 0.5) << "the wheel was stepped at the miss (rad/s)";
+  EXPECT_LT(turn * 180 / M_PI, 0.5) << "the rig turned after the miss (deg)";
 }
 
 }  // namespace
