@@ -3,6 +3,8 @@
 // interface only: encoders, joint commands, camera, dock latch and status.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -14,6 +16,7 @@
 #include "skills/nodes/node_support.hpp"
 #include "skills/plan/ik_solver.hpp"
 #include "skills/skill_types.hpp"
+#include "skills/vision/tag_aspect.hpp"
 #include "world/kinematics/chain_kinematics.hpp"
 
 namespace dock6d::skills::nodes {
@@ -69,13 +72,14 @@ class Locate final : public RobotAction {
     samples_ = a.literal<int>("samples");
     timeout_s_ = a.literal<double>("timeout_s");
     settle_s_ = a.literal<double>("settle_s");
+    fit_aspect_ = a.literal<bool>("fit_aspect");
   }
 
  private:
   Status on_start() override {
     reset_tick();
     begin_tick();
-    poses_.clear();
+    sightings_.clear();
     hold_here(ctx_.robot());
     last_sequence_ = ctx_.perception().frame_sequence();
     return Status::kRunning;
@@ -84,7 +88,7 @@ class Locate final : public RobotAction {
     begin_tick();
     Perception& p = ctx_.perception();
     if (elapsed() > timeout_s_) {
-      return fail(codes::kTargetLost, fmt::format("{} of {} tag sightings in {} s (last: {})", poses_.size(),
+      return fail(codes::kTargetLost, fmt::format("{} of {} tag sightings in {} s (last: {})", sightings_.size(),
                                                   samples_, timeout_s_, p.tag_why_not()));
     }
     if (p.frame_sequence() == last_sequence_ || elapsed() < settle_s_) return Status::kRunning;
@@ -92,28 +96,69 @@ class Locate final : public RobotAction {
     const auto& tag = p.tag();
     if (!tag) return Status::kRunning;
     world::Robot& robot = ctx_.robot();
+    Sighting sighting{tag->undistorted_corners_px, tag->tag_in_camera, robot.joint_positions(), 0};
+    if (fit_aspect_) {
+      const vision::TagAspectFit f =
+          vision::fit_tag_pose(sighting.corners, p.intrinsics(), ctx_.target().tag_size_m, sighting.tag_in_camera);
+      sighting.x_scale = f.ok && std::abs(f.x_scale - 1) <= kMaxAspectError ? f.x_scale : 0;
+    }
+    sightings_.push_back(std::move(sighting));
+    if (static_cast<int>(sightings_.size()) < samples_) return Status::kRunning;
+    // The pixel aspect is the camera's: the median of the sightings' fits,
+    // then every pose again with it held (a single frame's fit is noisier).
+    double x_scale = 1;
+    if (fit_aspect_) {
+      std::vector<double> scales;
+      for (const Sighting& s : sightings_)
+        if (s.x_scale > 0) scales.push_back(s.x_scale);
+      if (2 * scales.size() > sightings_.size()) {
+        std::nth_element(scales.begin(), scales.begin() + static_cast<std::ptrdiff_t>(scales.size() / 2), scales.end());
+        x_scale = scales[scales.size() / 2];
+      }
+    }
     const ChainKinematics& kin = kin_.get(robot.chain());
-    poses_.push_back(locate::target_dock_in_base(kin, robot.joint_positions(), robot.chain().camera_in_end_dock,
-                                                 tag->tag_in_camera, ctx_.target().dock_in_tag));
-    if (static_cast<int>(poses_.size()) < samples_) return Status::kRunning;
-    const locate::PoseAverage mean = locate::robust_mean(poses_);
+    std::vector<Pose> poses;
+    for (const Sighting& s : sightings_) {
+      Pose tag_in_camera = s.tag_in_camera;
+      if (x_scale != 1) {
+        const vision::TagAspectFit f =
+            vision::fit_tag_pose(s.corners, p.intrinsics(), ctx_.target().tag_size_m, s.tag_in_camera, x_scale);
+        if (f.ok) tag_in_camera = f.tag_in_camera;
+      }
+      poses.push_back(locate::target_dock_in_base(kin, s.q, robot.chain().camera_in_end_dock, tag_in_camera,
+                                                  ctx_.target().dock_in_tag));
+    }
+    const locate::PoseAverage mean = locate::robust_mean(poses);
     if (!mean.ok) {
-      poses_.erase(poses_.begin());  // keep the newest; wait for a consensus
+      sightings_.erase(sightings_.begin());  // keep the newest; wait for a consensus
       return Status::kRunning;
     }
     out_.set(mean.mean);
 
     context().log("info", *this,
-                  fmt::format("target dock {} ({} of {} samples, rms {:.2f} mm)", format_pose(mean.mean),
-                              mean.inliers, mean.samples, mean.position_rms_m * 1000));
+                  fmt::format("target dock {} ({} of {} samples, rms {:.2f} mm{})", format_pose(mean.mean),
+                              mean.inliers, mean.samples, mean.position_rms_m * 1000,
+                              fit_aspect_ ? fmt::format(", pixel aspect x {:.4f}", x_scale) : ""));
     return Status::kSuccess;
   }
+
+  // A tag seen: its corners, the detector's pose, the joints at the frame,
+  // and the pixel aspect its corners alone fit (0: no fit).
+  struct Sighting {
+    std::array<cv::Point2d, 4> corners;
+    Pose tag_in_camera;
+    Eigen::VectorXd q;
+    double x_scale;
+  };
+  // A fitted aspect further than this from 1 is a bad fit, not the camera.
+  static constexpr double kMaxAspectError = 0.05;
 
   exec::Output<Pose> out_;
   int samples_ = 6;
   double timeout_s_ = 8;
   double settle_s_ = 0.3;
-  std::vector<Pose> poses_;
+  bool fit_aspect_ = true;
+  std::vector<Sighting> sightings_;
   std::uint64_t last_sequence_ = 0;
   KinematicsCache kin_;
 };
@@ -923,6 +968,9 @@ void register_manipulation_nodes(exec::Registry& r, SkillContext& ctx) {
             .at_least(0)
             .input<double>("timeout_s", 8.0, "fail with target_lost after this long")
             .greater_than(0)
+            .input<bool>("fit_aspect", true,
+                         "fit the camera's pixel aspect (fx / fy) to the sightings' tag corners and locate with "
+                         "it (a 1 % aspect error tilts an oblique tag's pose by 2 deg; skills/vision/tag_aspect.hpp)")
             .factory([&ctx](exec::NodeArgs& a) { return std::make_unique<Locate>(a, ctx); }));
   r.add(exec::NodeType("plan_dock", exec::NodeKind::kAction,
                        "Pre-dock and dock poses and a path to them (IK solver by name; pso_paper is the "

@@ -11,6 +11,9 @@
 // the air beside the face, and the search starts all the same.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -108,15 +111,15 @@ TEST(HwDockSearch, OffByDefault) {
 }
 
 TEST(HwDockSearch, AMissInTheAirBesideATiltedDockSearchesToo) {
-  // C-3 right, ideal noise, the last joint's encoder 1.5 deg off the other
-  // way: the approach and the probe end 6.2 mm off, in the air beside the
+  // C-3 right, ideal noise, the last joint's encoder 2 deg off the other
+  // way: the approach and the probe end 7.3 mm off, in the air beside the
   // tilted face. (The search does not catch this one: on the tilted dock
   // the pecks go across the bar while the miss lies along the slope; see
   // docs/results.md.)
   std::string mission = testing::read_text(kSrc + "/missions/dock.yaml");
   const auto limit = mission.find("max_time_s: 900");
   if (limit != std::string::npos) mission.replace(limit, 15, "max_time_s: 80");
-  const HwRun r = run_dock("C-3 right", 8001, "c3right_8001_enc", mission, "ideal", {5, -1.5});
+  const HwRun r = run_dock("C-3 right", 8001, "c3right_8001_enc", mission, "ideal", {5, -2.0});
   EXPECT_NE(r.log.find("(no contact): searching across the bar"), std::string::npos) << r.log;
 }
 
@@ -172,17 +175,28 @@ std::vector<TelemetryRow> read_rig_telemetry(const fs::path& csv) {
   return rows;
 }
 
+// missions/dock.yaml with its close look's pixel-aspect fit off (the
+// tilt of an oblique tag then comes out as the nominal intrinsics make it).
+std::string dock_mission_without_aspect_fit() {
+  std::string mission = testing::read_text(kSrc + "/missions/dock.yaml");
+  const std::string fine = "locate: {out: target, samples: 8}";
+  const auto at = mission.find(fine);
+  if (at == std::string::npos) return "";
+  return mission.replace(at, fine.size(), "locate: {out: target, samples: 8, fit_aspect: false}");
+}
+
 TEST(HwDockSearch, AMissInContactLeavesTheWheelAsItIs) {
-  // C-3 right, hardware_like seed 8058: the docks meet edge first (the tilt
-  // is located 3 deg off) and the latch fails in contact. The touch stopped
+  // C-3 right, hardware_like seed 8058, the close look without the pixel
+  // aspect fit: the docks meet edge first (the tilt is located 3 deg off)
+  // and the latch fails in contact. The touch stopped
   // the arm and took its momentum; the wheel was 1.7 rad/s below its base
   // speed, holding the arm's share. Putting the wheel back at its base
   // speed then (as a servo stop would want) kicked the rig 0.88 deg round
   // in the next 1.5 s, carrying the target 7 mm across the bar before the
   // first peck. Left as it is, the rig turns 0.29 deg.
-  std::string mission = testing::read_text(kSrc + "/missions/dock.yaml");
+  std::string mission = dock_mission_without_aspect_fit();
   const auto limit = mission.find("max_time_s: 900");
-  ASSERT_NE(limit, std::string::npos);
+  ASSERT_NE(limit, std::string::npos) << "missions/dock.yaml's close look or time limit changed";
   mission.replace(limit, 15, "max_time_s: 76");
   const HwRun r = run_dock("C-3 right", 8058, "c3right_8058_touch", mission);
   const std::string miss = "] info /sequence/retry[0]/sequence/dock[9]: latch failed";
@@ -201,6 +215,48 @@ TEST(HwDockSearch, AMissInContactLeavesTheWheelAsItIs) {
   ASSERT_NE(before, nullptr);
   EXPECT_LT(wheel_step, 0.5) << "the wheel was stepped at the miss (rad/s)";
   EXPECT_LT(turn * 180 / M_PI, 0.5) << "the rig turned after the miss (deg)";
+}
+
+// The roll and pitch (deg) of the target dock the first `locate` with
+// `samples` reports in a run's log.
+std::array<double, 2> located_roll_pitch(const std::string& log, int samples) {
+  const std::string key = fmt::format(" of {} samples", samples);
+  const auto at = log.find(key);
+  if (at == std::string::npos) return {NAN, NAN};
+  const auto rpy = log.rfind("rpy [", at);
+  double roll = NAN, pitch = NAN;
+  std::sscanf(log.c_str() + rpy, "rpy [%lf %lf", &roll, &pitch);
+  return {roll, pitch};
+}
+
+TEST(HwDockSearch, LocateFitsThePixelAspectOfAnObliqueTag) {
+  // C-3 right, hardware_like seed 8058: the camera's fx is 2.1 % above its
+  // nominal value and fy 1.0 % below. Seen 17 deg oblique from the search
+  // pose, the tag's tilt comes out 3-4 deg off with the nominal intrinsics
+  // (the docks met edge first and the run timed out); with the aspect
+  // fitted to the corners (1.035 against the true 1.031) it is within 1 deg
+  // of what the ideal camera sees.
+  std::string mission = testing::read_text(kSrc + "/missions/dock.yaml");
+  const auto limit = mission.find("max_time_s: 900");
+  ASSERT_NE(limit, std::string::npos);
+  mission.replace(limit, 15, "max_time_s: 54");
+  std::string nominal = dock_mission_without_aspect_fit();
+  ASSERT_FALSE(nominal.empty()) << "missions/dock.yaml's close look changed";
+  nominal.replace(nominal.find("max_time_s: 900"), 15, "max_time_s: 54");
+  const HwRun fitted = run_dock("C-3 right", 8058, "c3right_8058_aspect", mission);
+  const HwRun plain = run_dock("C-3 right", 8058, "c3right_8058_noaspect", nominal);
+  const HwRun ideal = run_dock("C-3 right", 8058, "c3right_8058_ideal", mission, "ideal");
+  const auto f = located_roll_pitch(fitted.log, 8), p = located_roll_pitch(plain.log, 8),
+             i = located_roll_pitch(ideal.log, 8);
+  ASSERT_FALSE(std::isnan(f[1]) || std::isnan(p[1]) || std::isnan(i[1])) << fitted.log << plain.log << ideal.log;
+  EXPECT_NE(fitted.log.find("pixel aspect x 1.03"), std::string::npos) << fitted.log;
+  const auto close_look = plain.log.find(" of 8 samples");
+  ASSERT_NE(close_look, std::string::npos);
+  EXPECT_EQ(plain.log.substr(close_look, plain.log.find('\n', close_look) - close_look).find("pixel aspect"),
+            std::string::npos);
+  const double fitted_off = std::hypot(f[0] - i[0], f[1] - i[1]), plain_off = std::hypot(p[0] - i[0], p[1] - i[1]);
+  EXPECT_LT(fitted_off, 1.0) << "roll/pitch " << f[0] << " " << f[1] << " against " << i[0] << " " << i[1];
+  EXPECT_GT(plain_off, 2.5) << "roll/pitch " << p[0] << " " << p[1] << " against " << i[0] << " " << i[1];
 }
 
 }  // namespace
