@@ -21,6 +21,10 @@
 //                                     robot.chain().camera_in_end_dock,
 //                                     tag->tag_in_camera, dock_in_tag);
 // and, to beat pixel noise, collect several and take robust_mean().
+// (The `locate` node also fits the camera's pixel aspect fx / fy to the
+// sightings' corners and takes each tag_in_camera with it:
+// skills/vision/tag_aspect.hpp. With nominal intrinsics 1 % off, an oblique
+// tag's tilt is otherwise a few degrees off.)
 //
 // The joint readings must be the ones at the frame's exposure: take them
 // while the arm is still (locate runs after centring, with the arm held).
