@@ -158,23 +158,6 @@ TEST(HwDockSearch, AnApproachThatStopsShortGoesOnDownTheAxisAndLatches) {
   EXPECT_NE(log_off.find("the docks are not in contact (no contact)"), std::string::npos) << log_off;
 }
 
-// The rig's angle and the wheel's speed from a run's telemetry.csv
-// (columns t_s, rig_angle_rad, wheel_speed_rad_s, ...).
-struct TelemetryRow {
-  double t, rig, wheel;
-};
-std::vector<TelemetryRow> read_rig_telemetry(const fs::path& csv) {
-  std::ifstream f(csv);
-  std::string line;
-  std::getline(f, line);  // header
-  std::vector<TelemetryRow> rows;
-  while (std::getline(f, line)) {
-    TelemetryRow r{};
-    if (std::sscanf(line.c_str(), "%lf,%lf,%lf", &r.t, &r.rig, &r.wheel) == 3) rows.push_back(r);
-  }
-  return rows;
-}
-
 // missions/dock.yaml with its close look's pixel-aspect fit off (the
 // tilt of an oblique tag then comes out as the nominal intrinsics make it).
 std::string dock_mission_without_aspect_fit() {
@@ -203,14 +186,15 @@ TEST(HwDockSearch, AMissInContactLeavesTheWheelAsItIs) {
   const auto at = r.log.find(miss);
   ASSERT_NE(at, std::string::npos) << r.log;
   const double t_miss = std::stod(r.log.substr(r.log.rfind("[t=", at) + 3));
-  const auto rows = read_rig_telemetry(r.out / "telemetry.csv");
-  const TelemetryRow* before = nullptr;
+  const auto rows = testing::read_rig_telemetry(r.out / "telemetry.csv");
+  const testing::RigSample* before = nullptr;
   double turn = 0, wheel_step = 0;
-  for (const TelemetryRow& row : rows) {
-    if (row.t <= t_miss - 0.05) before = &row;
-    if (!before || row.t < t_miss || row.t > t_miss + 1.5) continue;
-    turn = std::max(turn, std::abs(row.rig - before->rig));
-    if (row.t <= t_miss + 0.2) wheel_step = std::max(wheel_step, std::abs(row.wheel - before->wheel));
+  for (const testing::RigSample& row : rows) {
+    if (row.t_s <= t_miss - 0.05) before = &row;
+    if (!before || row.t_s < t_miss || row.t_s > t_miss + 1.5) continue;
+    turn = std::max(turn, std::abs(row.rig_angle_rad - before->rig_angle_rad));
+    if (row.t_s <= t_miss + 0.2)
+      wheel_step = std::max(wheel_step, std::abs(row.wheel_speed_rad_s - before->wheel_speed_rad_s));
   }
   ASSERT_NE(before, nullptr);
   EXPECT_LT(wheel_step, 0.5) << "the wheel was stepped at the miss (rad/s)";

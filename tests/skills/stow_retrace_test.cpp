@@ -36,14 +36,9 @@ double rig_turn_over_stow_after_miss(const fs::path& run) {
   }
   if (t0 < 0 || t1 < 0) return NAN;
   double a0 = NAN, a1 = NAN;
-  std::istringstream tel(testing::read_text(run / "telemetry.csv"));
-  std::string line;
-  std::getline(tel, line);  // header: t_s,rig_angle_rad,...
-  while (std::getline(tel, line)) {
-    const double t = std::stod(line.substr(0, line.find(',')));
-    const double a = std::stod(line.substr(line.find(',') + 1));
-    if (std::isnan(a0) && t >= t0) a0 = a;
-    if (t <= t1) a1 = a;
+  for (const testing::RigSample& s : testing::read_rig_telemetry(run / "telemetry.csv")) {
+    if (std::isnan(a0) && s.t_s >= t0) a0 = s.rig_angle_rad;
+    if (s.t_s <= t1) a1 = s.rig_angle_rad;
   }
   return std::abs(a1 - a0) * 180 / M_PI;
 }

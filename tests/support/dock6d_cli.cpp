@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -29,6 +30,19 @@ std::string read_text(const std::filesystem::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+std::vector<RigSample> read_rig_telemetry(const std::filesystem::path& telemetry_csv) {
+  std::ifstream in(telemetry_csv);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<RigSample> rows;
+  while (std::getline(in, line)) {
+    RigSample r{};
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf", &r.t_s, &r.rig_angle_rad, &r.wheel_speed_rad_s) == 3)
+      rows.push_back(r);
+  }
+  return rows;
 }
 
 }  // namespace dock6d::testing
