@@ -9,9 +9,9 @@
 // ratio error puts the tilt 1.9 deg off (C-3 right under hardware_like: the
 // docks then meet edge first). The four corners of a square (8 numbers)
 // fix its pose (6) and the ratio too (the perspective that a real tilt has
-// and a stretch has not): a frame gives the ratio to 0.3-1 % at 0.1 px of
-// corner noise (0.3 % near facing the camera, where the tilt needs it
-// most), and it is the camera's constant, so several frames pool it. The
+// and a stretch has not). It is the camera's constant, so several frames
+// pool it: the median of 8 rendered frames with 3 grey levels of noise
+// comes within 0.2 % of a 2 % error (tests/vision/tag_aspect_test.cpp). The
 // overall focal length (sqrt(fx fy): the tag's depth) is not observable
 // from one tag this way and stays nominal: the ratio goes half into each.
 //
