@@ -57,7 +57,8 @@ TagAspectFit fit_tag_pose(const std::array<cv::Point2d, 4>& corners, const world
   // Steps: rotation (rad), translation (m), log scale.
   const double eps[7] = {1e-6, 1e-6, 1e-6, 1e-7, 1e-7, 1e-7, 1e-6};
   int it = 0;
-  for (; it < max_iterations; ++it) {
+  bool converged = false;
+  for (; it < max_iterations && !converged; ++it) {
     Eigen::Matrix<double, 8, Eigen::Dynamic> J(8, n);
     for (int j = 0; j < n; ++j) {
       Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
@@ -82,14 +83,14 @@ TagAspectFit fit_tag_pose(const std::array<cv::Point2d, 4>& corners, const world
         cost = rn.squaredNorm();
         lambda = std::max(1e-9, lambda / 3);
         improved = true;
-        if (gain < 1e-12 * std::max(1.0, cost) || d.norm() < 1e-12) it = max_iterations;  // converged
+        converged = gain < 1e-12 * std::max(1.0, cost) || d.norm() < 1e-12;
       } else {
         lambda *= 10;
       }
     }
     if (!improved) break;  // at a minimum (no step lowers the cost)
   }
-  fit.iterations = std::min(it, max_iterations);
+  fit.iterations = it;
   fit.x_scale = std::exp(s.log_scale);
   fit.tag_in_camera.linear() = Eigen::Quaterniond(s.R).normalized().toRotationMatrix();
   fit.tag_in_camera.translation() = s.t;

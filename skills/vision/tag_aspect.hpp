@@ -39,7 +39,7 @@ struct TagAspectFit {
   double x_scale = 1.0;     // fx / fy over the nominal fx / fy (fitted, or the one given)
   Eigen::Isometry3d tag_in_camera = Eigen::Isometry3d::Identity();
   double rms_px = 0;        // corner residual RMS at the end
-  int iterations = 0;
+  int iterations = 0;       // Levenberg-Marquardt steps taken
 };
 
 // `corners`: the ideal-pinhole corners (TagDetection::undistorted_corners_px);

@@ -53,6 +53,7 @@ TEST(TagAspect, RecoversTheAspectAndThePoseFromExactCorners) {
   EXPECT_LT(rotation_error_deg(free.tag_in_camera, truth), 0.01);
   EXPECT_LT((free.tag_in_camera.translation() - truth.translation()).norm(), 1e-5);
   EXPECT_LT(free.rms_px, 1e-4);
+  EXPECT_LT(free.iterations, 30) << "converged well before the step limit";
 
   // Held at the nominal aspect, the best pose is tilted off.
   const TagAspectFit held = fit_tag_pose(corners, nominal, kTag, start, 1.0);
