@@ -14,10 +14,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "app/interrupt_guard.hpp"
+#include "app/provenance.hpp"
 
 namespace dock6d::tools {
 namespace {
@@ -46,41 +49,69 @@ RunSummary error_summary(const BatchOptions& options, const BatchJob& job,
   return s;
 }
 
+// The identity columns come from the job (the child may not know the category).
+RunSummary as_batch_row(RunSummary s, const BatchJob& job) {
+  s.scenario = job.scenario;
+  s.category = job.category;
+  s.setting = job.setting;
+  s.seed = job.seed;
+  return s;
+}
+
+// A signal that ends a process from outside (a user, a scheduler, the OOM
+// killer), not a fault of the program's own.
+bool is_stop_signal(int sig) {
+  return sig == SIGKILL || sig == SIGTERM || sig == SIGINT || sig == SIGHUP;
+}
+
 // Reads what the child wrote; a missing or unreadable summary is an error.
+// Runs that did not end on their own are `error` whatever their summary
+// says: `interrupted` when the batch was stopping (--resume runs them),
+// `killed` when a stop signal from outside ended the run (caught, so that
+// it wrote an interrupted summary, or not), `crashed` for any other signal
+// or an exit code a run does not give.
 RunSummary collect(const BatchOptions& options, const BatchJob& job, int wait_status, double wall_s,
-                   bool interrupted) {
-  RunSummary s;
+                   bool batch_interrupted) {
   const std::string summary = (fs::path(job.out_dir) / "summary.json").string();
   std::string why;
-  if (WIFSIGNALED(wait_status)) {
+  const bool signaled = WIFSIGNALED(wait_status);
+  if (signaled) {
     why = fmt::format("the run was killed by signal {} ({})", WTERMSIG(wait_status),
                       strsignal(WTERMSIG(wait_status)));
   } else if (WIFEXITED(wait_status) && WEXITSTATUS(wait_status) > 1) {
     why = fmt::format("the run exited {} (see {}/run.log)", WEXITSTATUS(wait_status), job.out_dir);
   }
+  const char* signal_reason =
+      signaled && is_stop_signal(WTERMSIG(wait_status)) ? "killed" : "crashed";
   if (fs::exists(summary)) {
+    RunSummary s;
     try {
-      s = read_summary_json(summary);
+      s = as_batch_row(read_summary_json(summary), job);
     } catch (const std::exception& e) {
       return error_summary(options, job, "bad_summary", e.what());
     }
-    // Trust the job for the identity columns (the child may not know the category).
-    s.scenario = job.scenario;
-    s.category = job.category;
-    s.setting = job.setting;
-    s.seed = job.seed;
     if (s.wall_time_s <= 0) s.wall_time_s = wall_s;
-    if (!why.empty() && s.status == "success") {
+    const bool unfinished = s.status == "error" && s.failure_reason == "incomplete";
+    if (batch_interrupted && (s.interrupted || signaled || unfinished)) {
       s.status = "error";
-      s.failure_reason = "crashed";
+      s.failure_reason = "interrupted";
+      s.failure_message = "the batch was interrupted";
+      s.interrupted = true;
+    } else if (s.interrupted) {
+      s.status = "error";
+      s.failure_reason = "killed";
+      s.failure_message = "the run was stopped by a signal" + (why.empty() ? "" : ": " + why);
+    } else if (!why.empty() && (signaled || s.status != "error")) {
+      s.status = "error";
+      s.failure_reason = signaled ? signal_reason : "crashed";
       s.failure_message = why;
     }
-    if (interrupted) s.interrupted = true;
     return s;
   }
-  if (interrupted) return error_summary(options, job, "interrupted", "the batch was interrupted");
-  s = error_summary(options, job, WIFSIGNALED(wait_status) ? "crashed" : "no_summary",
-                    why.empty() ? "the run wrote no summary.json" : why);
+  if (batch_interrupted)
+    return error_summary(options, job, "interrupted", "the batch was interrupted");
+  RunSummary s = error_summary(options, job, signaled ? signal_reason : "no_summary",
+                               why.empty() ? "the run wrote no summary.json" : why);
   s.wall_time_s = wall_s;
   return s;
 }
@@ -155,6 +186,7 @@ std::vector<BatchJob> plan_batch(const ScenarioFile& file, const BatchOptions& o
     const std::uint64_t first = options.seed_base ? *options.seed_base + i * stride : s.seed;
     for (int k = 0; k < runs; ++k) {
       BatchJob j;
+      j.index = jobs.size();
       j.scenario_index = i;
       j.scenario = s.name;
       j.category = s.category;
@@ -165,6 +197,32 @@ std::vector<BatchJob> plan_batch(const ScenarioFile& file, const BatchOptions& o
     }
   }
   return jobs;
+}
+
+std::optional<BatchShard> parse_shard(const std::string& text, std::string* error) {
+  const auto fail = [&](const std::string& why) -> std::optional<BatchShard> {
+    if (error) *error = fmt::format("'{}': {}", text, why);
+    return std::nullopt;
+  };
+  const std::size_t slash = text.find('/');
+  if (slash == std::string::npos) return fail("expected K/N, e.g. 2/10");
+  const std::string k = text.substr(0, slash), n = text.substr(slash + 1);
+  const auto whole = [](const std::string& d) {
+    return !d.empty() && d.size() <= 9 && d.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!whole(k) || !whole(n)) return fail("K and N must be whole numbers (K/N, e.g. 2/10)");
+  BatchShard shard{std::stoi(k), std::stoi(n)};
+  if (shard.count < 1) return fail("N must be at least 1");
+  if (shard.index < 1 || shard.index > shard.count) return fail("K must be from 1 to N");
+  return shard;
+}
+
+std::vector<BatchJob> shard_jobs(const std::vector<BatchJob>& plan, BatchShard shard) {
+  std::vector<BatchJob> out;
+  for (std::size_t i = static_cast<std::size_t>(shard.index - 1); i < plan.size();
+       i += static_cast<std::size_t>(shard.count))
+    out.push_back(plan[i]);
+  return out;
 }
 
 std::string development_seed_warning(const ScenarioFile& file, const std::vector<BatchJob>& jobs) {
@@ -273,6 +331,185 @@ std::string progress_line(std::size_t done, std::size_t total, int ok, int faile
                      done == total ? "0s" : duration_text(eta));
 }
 
+namespace {
+
+// FNV-1a 64 of a file's bytes as 16 hex digits; "" when it cannot be read.
+std::string file_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
+    h ^= static_cast<unsigned char>(*it);
+    h *= 1099511628211ull;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+// Writes a file whole or not at all (a temporary renamed into place), so a
+// batch stopped while writing leaves the previous version.
+void write_atomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    out << text;
+    if (!out.flush()) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot write " + path.string() + ": " + ec.message());
+}
+
+std::string shard_text(const std::optional<BatchShard>& shard) {
+  return shard ? fmt::format("{}/{}", shard->index, shard->count) : "";
+}
+
+// results.csv, results.jsonl and summary.md of `runs` into dir.
+void write_batch_results(const fs::path& dir, const BatchRecord& record, const std::string& command,
+                         const std::vector<RunSummary>& runs, double wall_s) {
+  std::string csv = results_csv_header() + "\n", jsonl;
+  for (const RunSummary& r : runs) {
+    csv += results_csv_row(r) + "\n";
+    jsonl += summary_json_line(r) + "\n";
+  }
+  write_atomically(dir / "results.csv", csv);
+  write_atomically(dir / "results.jsonl", jsonl);
+  write_atomically(dir / "summary.md",
+                   summary_markdown(record.title, command, runs) +
+                       fmt::format("\n{} runs, {} at a time, wall time {:.1f} s.\n", runs.size(),
+                                   record.jobs, wall_s));
+}
+
+}  // namespace
+
+BatchRecord batch_record(const BatchOptions& options, std::size_t plan_runs,
+                         const std::vector<BatchJob>& jobs) {
+  BatchRecord r;
+  r.mission = options.mission;
+  r.mission_hash = file_hash(options.mission);
+  r.scenarios_file = options.scenarios_file;
+  r.scenarios_hash = file_hash(options.scenarios_file);
+  r.runs = options.runs;
+  r.seed_base = options.seed_base;
+  r.run_args = options.extra_run_args;
+  r.dock6d = version_line();
+  r.plan_runs = plan_runs;
+  r.shard = options.shard;
+  r.jobs = std::max(1, options.jobs);
+  r.command = options.command_line;
+  r.title = "Table I: " + fs::path(options.mission).filename().string() + " on " +
+            fs::path(options.scenarios_file).filename().string();
+  for (const BatchJob& j : jobs)
+    r.planned.push_back({j.index, j.scenario, j.seed,
+                         (fs::path("runs") / fs::path(j.out_dir).filename()).string()});
+  return r;
+}
+
+void write_batch_record(const std::string& path, const BatchRecord& r) {
+  nlohmann::ordered_json j;
+  j["mission"] = r.mission;
+  j["mission_hash"] = r.mission_hash;
+  j["scenarios_file"] = r.scenarios_file;
+  j["scenarios_hash"] = r.scenarios_hash;
+  j["runs"] = r.runs;
+  j["seed_base"] = r.seed_base ? nlohmann::ordered_json(*r.seed_base) : nullptr;
+  j["run_args"] = r.run_args;
+  j["dock6d"] = r.dock6d;
+  j["plan_runs"] = r.plan_runs;
+  j["shard"] = r.shard ? nlohmann::ordered_json(shard_text(r.shard)) : nullptr;
+  j["jobs"] = r.jobs;
+  j["command"] = r.command;
+  j["title"] = r.title;
+  j["wall_time_s"] = r.wall_time_s ? nlohmann::ordered_json(*r.wall_time_s) : nullptr;
+  nlohmann::ordered_json planned = nlohmann::ordered_json::array();
+  for (const auto& p : r.planned)
+    planned.push_back(
+        {{"index", p.index}, {"scenario", p.scenario}, {"seed", p.seed}, {"dir", p.dir}});
+  j["planned"] = planned;
+  write_atomically(path, j.dump(2) + "\n");
+}
+
+BatchRecord read_batch_record(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": no such file (not a dock6d batch folder)");
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    BatchRecord r;
+    r.mission = j.at("mission").get<std::string>();
+    r.mission_hash = j.at("mission_hash").get<std::string>();
+    r.scenarios_file = j.at("scenarios_file").get<std::string>();
+    r.scenarios_hash = j.at("scenarios_hash").get<std::string>();
+    r.runs = j.at("runs").get<int>();
+    if (!j.at("seed_base").is_null()) r.seed_base = j.at("seed_base").get<std::uint64_t>();
+    r.run_args = j.at("run_args").get<std::vector<std::string>>();
+    r.dock6d = j.at("dock6d").get<std::string>();
+    r.plan_runs = j.at("plan_runs").get<std::size_t>();
+    if (!j.at("shard").is_null()) {
+      std::string why;
+      r.shard = parse_shard(j.at("shard").get<std::string>(), &why);
+      if (!r.shard) throw std::runtime_error("shard " + why);
+    }
+    r.jobs = j.at("jobs").get<int>();
+    r.command = j.at("command").get<std::string>();
+    r.title = j.at("title").get<std::string>();
+    if (!j.at("wall_time_s").is_null()) r.wall_time_s = j.at("wall_time_s").get<double>();
+    for (const auto& p : j.at("planned"))
+      r.planned.push_back({p.at("index").get<std::size_t>(), p.at("scenario").get<std::string>(),
+                           p.at("seed").get<std::uint64_t>(), p.at("dir").get<std::string>()});
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path + ": malformed batch record: " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path + ": malformed batch record: " + e.what());
+  }
+}
+
+std::string same_batch(const BatchRecord& a, const BatchRecord& b) {
+  std::vector<std::string> d;
+  const auto differs = [&](bool same, const std::string& what, const std::string& x,
+                           const std::string& y) {
+    if (!same) d.push_back(fmt::format("{} differs ({} and {})", what, x, y));
+  };
+  differs(a.mission_hash == b.mission_hash, "the mission file",
+          a.mission + " hash " + a.mission_hash, b.mission + " hash " + b.mission_hash);
+  differs(a.scenarios_hash == b.scenarios_hash, "the scenario file",
+          a.scenarios_file + " hash " + a.scenarios_hash,
+          b.scenarios_file + " hash " + b.scenarios_hash);
+  differs(a.runs == b.runs, "--runs", std::to_string(a.runs), std::to_string(b.runs));
+  const auto base = [](const BatchRecord& r) {
+    return r.seed_base ? std::to_string(*r.seed_base) : std::string("none");
+  };
+  differs(a.seed_base == b.seed_base, "--seed-base", base(a), base(b));
+  const auto args = [](const BatchRecord& r) {
+    std::string t;
+    for (const auto& s : r.run_args) t += (t.empty() ? "" : " ") + s;
+    return "'" + t + "'";
+  };
+  differs(a.run_args == b.run_args, "the options passed to every run", args(a), args(b));
+  differs(a.dock6d == b.dock6d, "the dock6d build", a.dock6d, b.dock6d);
+  differs(a.plan_runs == b.plan_runs, "the number of runs", std::to_string(a.plan_runs),
+          std::to_string(b.plan_runs));
+  const auto count = [](const BatchRecord& r) { return r.shard ? r.shard->count : 1; };
+  differs(count(a) == count(b), "the number of shards", std::to_string(count(a)),
+          std::to_string(count(b)));
+  std::string out;
+  for (const auto& s : d) out += (out.empty() ? "" : "; ") + s;
+  return out;
+}
+
+std::optional<RunSummary> finished_run(const BatchJob& job) {
+  const fs::path summary = fs::path(job.out_dir) / "summary.json";
+  std::error_code ec;
+  if (!fs::exists(summary, ec)) return std::nullopt;
+  try {
+    RunSummary s = read_summary_json(summary.string());
+    if ((s.status != "success" && s.status != "failure") || s.interrupted) return std::nullopt;
+    return as_batch_row(std::move(s), job);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
 int batch_main(const BatchOptions& options) {
   ScenarioFile file;
   try {
@@ -290,17 +527,65 @@ int batch_main(const BatchOptions& options) {
     std::cerr << "dock6d batch: " << overflow << "\n";
     return 2;
   }
-  const std::vector<BatchJob> jobs = plan_batch(file, options);
+  const std::vector<BatchJob> plan = plan_batch(file, options);
+  const std::vector<BatchJob> jobs = options.shard ? shard_jobs(plan, *options.shard) : plan;
   if (options.seed_base) {
     if (const std::string w = development_seed_warning(file, jobs); !w.empty())
       std::cerr << "dock6d batch: warning: " << w << "\n";
   }
+  const fs::path out_dir = options.out_dir;
+  const std::string record_path = (out_dir / "batch.json").string();
+  BatchRecord record = batch_record(options, plan.size(), jobs);
+  if (options.resume) {
+    BatchRecord before;
+    try {
+      before = read_batch_record(record_path);
+    } catch (const std::exception& e) {
+      std::cerr << "dock6d batch: --resume " << options.out_dir << ": " << e.what() << "\n";
+      return 2;
+    }
+    std::string differs = same_batch(before, record);
+    if (differs.empty() && before.shard != record.shard)
+      differs = fmt::format("the shard differs ({} and {})",
+                            before.shard ? shard_text(before.shard) : "none",
+                            record.shard ? shard_text(record.shard) : "none");
+    if (!differs.empty()) {
+      std::cerr << "dock6d batch: --resume " << options.out_dir
+                << ": the folder holds another batch: " << differs
+                << " (give the options it was started with, or a new --out)\n";
+      return 2;
+    }
+  }
   std::error_code ec;
-  fs::create_directories(fs::path(options.out_dir) / "runs", ec);
+  fs::create_directories(out_dir / "runs", ec);
   if (ec) {
     std::cerr << "dock6d batch: cannot create " << options.out_dir << ": " << ec.message() << "\n";
     return 2;
   }
+  try {
+    write_batch_record(record_path, record);
+  } catch (const std::exception& e) {
+    std::cerr << "dock6d batch: " << e.what() << "\n";
+    return 2;
+  }
+
+  // What --resume keeps; the rest runs.
+  std::vector<RunSummary> results(jobs.size());
+  std::vector<BatchJob> todo;
+  std::vector<std::size_t> todo_slot;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    std::optional<RunSummary> kept = options.resume ? finished_run(jobs[i]) : std::nullopt;
+    if (kept) {
+      results[i] = std::move(*kept);
+    } else {
+      todo.push_back(jobs[i]);
+      todo_slot.push_back(i);
+    }
+  }
+  if (options.resume)
+    std::cout << fmt::format("dock6d batch: resuming {}: {} of {} runs finished, running {}\n",
+                             options.out_dir, jobs.size() - todo.size(), jobs.size(), todo.size());
+
   const auto start = std::chrono::steady_clock::now();
   int ok = 0, failed = 0;
   auto report = [&](std::size_t done, std::size_t total, const RunSummary& last) {
@@ -314,33 +599,227 @@ int batch_main(const BatchOptions& options) {
                                last.failure_reason);
     }
   };
-  const std::vector<RunSummary> results = run_batch(jobs, options, report);
+  const std::vector<RunSummary> ran = run_batch(todo, options, report);
+  for (std::size_t k = 0; k < ran.size(); ++k) results[todo_slot[k]] = ran[k];
   if (options.progress) std::cout << "\n";
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  const std::string csv = (fs::path(options.out_dir) / "results.csv").string();
-  const std::string md = (fs::path(options.out_dir) / "summary.md").string();
-  write_results_csv(csv, results);
-  {
-    std::ofstream out(md);
-    out << summary_markdown("Table I: " + fs::path(options.mission).filename().string() + " on " +
-                                fs::path(options.scenarios_file).filename().string(),
-                            options.command_line, results)
-        << fmt::format("\n{} runs, {} at a time, wall time {:.1f} s.\n", results.size(),
-                       options.jobs, wall);
-  }
+  std::string command = options.command_line + " --out " + options.out_dir;
+  if (options.shard) command += " --shard " + shard_text(options.shard);
   int successes = 0, interrupted = 0;
   for (const auto& r : results) {
     successes += r.status == "success";
     interrupted += r.failure_reason == "interrupted";
   }
+  try {
+    write_batch_results(out_dir, record, command, results, wall);
+    // A stopped batch has not finished: no wall time, so merge refuses it
+    // until --resume has run the rest.
+    if (!interrupted) record.wall_time_s = wall;
+    write_batch_record(record_path, record);
+  } catch (const std::exception& e) {
+    std::cerr << "dock6d batch: " << e.what() << "\n";
+    return 2;
+  }
+  const std::string csv = (out_dir / "results.csv").string();
+  const std::string md = (out_dir / "summary.md").string();
   std::cout << fmt::format(
       "dock6d batch: {}/{} runs succeeded ({:.1f} %), wall time {:.1f} s; {} and {}\n", successes,
       results.size(), results.empty() ? 0.0 : 100.0 * successes / results.size(), wall, csv, md);
   if (interrupted)
-    std::cout << "dock6d batch: interrupted, " << interrupted << " runs not finished\n";
+    std::cout << "dock6d batch: interrupted, " << interrupted
+              << " runs not finished; the same command with --resume " << options.out_dir
+              << " (in place of --out) runs them\n";
   return successes == static_cast<int>(results.size()) ? 0 : 1;
+}
+
+namespace {
+
+// A reason merge_main refuses its input.
+struct MergeError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// One shard folder: its record and its runs, in the record's order.
+struct ShardFolder {
+  std::string dir;
+  BatchRecord record;
+  std::vector<RunSummary> runs;
+};
+
+ShardFolder read_shard_folder(const std::string& dir) {
+  ShardFolder f;
+  f.dir = dir;
+  try {
+    f.record = read_batch_record((fs::path(dir) / "batch.json").string());
+  } catch (const std::exception& e) {
+    throw MergeError(e.what());
+  }
+  const std::string name = f.record.shard ? "shard " + shard_text(f.record.shard) : "the batch";
+  if (!f.record.wall_time_s)
+    throw MergeError(
+        fmt::format("{}: {} has not finished (its batch.json has no wall time); finish it with the "
+                    "same `dock6d batch` command and --resume {}",
+                    dir, name, dir));
+  const fs::path jsonl = fs::path(dir) / "results.jsonl";
+  std::ifstream in(jsonl);
+  if (!in) throw MergeError(jsonl.string() + ": no such file (the batch wrote no results)");
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    try {
+      f.runs.push_back(summary_from_json_line(line));
+    } catch (const std::exception& e) {
+      throw MergeError(fmt::format("{}:{}: {}", jsonl.string(), n, e.what()));
+    }
+  }
+  if (f.runs.size() != f.record.planned.size())
+    throw MergeError(fmt::format("{}: {} runs, but {}/batch.json plans {}", jsonl.string(),
+                                 f.runs.size(), dir, f.record.planned.size()));
+  for (std::size_t i = 0; i < f.runs.size(); ++i) {
+    const auto& p = f.record.planned[i];
+    if (f.runs[i].scenario != p.scenario || f.runs[i].seed != p.seed)
+      throw MergeError(fmt::format("{}: run {} is {} seed {}, but batch.json plans {} seed {}",
+                                   jsonl.string(), i + 1, f.runs[i].scenario, f.runs[i].seed,
+                                   p.scenario, p.seed));
+  }
+  return f;
+}
+
+// Runs of one scenario row made differently in two shards: the first
+// difference, in words; "" when every shard made its runs alike.
+std::string provenance_conflict(const std::vector<ShardFolder>& shards) {
+  using Get = std::function<std::string(const RunSummary&)>;
+  const std::vector<std::pair<const char*, Get>> fields = {
+      {"tree_hash", [](const RunSummary& r) { return r.tree_hash; }},
+      {"world_file", [](const RunSummary& r) { return r.world_file; }},
+      {"noise",
+       [](const RunSummary& r) {
+         std::string t = r.noise;
+         for (const auto& [k, v] : r.noise_terms) t += fmt::format(" {}={}", k, v);
+         return t;
+       }},
+      {"faults_file", [](const RunSummary& r) { return r.faults_file; }},
+      {"calibration_file", [](const RunSummary& r) { return r.calibration_file; }},
+      {"build", [](const RunSummary& r) {
+         return r.dock6d_version + " " + r.git_commit + " " + r.build_type;
+       }}};
+  for (const auto& [field, get] : fields) {
+    std::map<std::string, std::pair<std::string, std::string>> seen;  // scenario -> value, dir
+    for (const ShardFolder& f : shards) {
+      for (const RunSummary& r : f.runs) {
+        if (r.status == "error" && r.tree_hash.empty()) continue;  // never got that far
+        const std::string v = get(r);
+        auto [it, fresh] = seen.try_emplace(r.scenario, v, f.dir);
+        if (!fresh && it->second.first != v)
+          return fmt::format("'{}' was run with {} '{}' in {} and '{}' in {}", r.scenario, field,
+                             it->second.first, it->second.second, v, f.dir);
+      }
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+int merge_main(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  try {
+    if (dirs.empty()) throw MergeError("no shard folders given");
+    std::error_code ec;
+    const fs::path out_canon = fs::weakly_canonical(out_dir, ec);
+    std::vector<ShardFolder> shards;
+    for (const std::string& d : dirs) {
+      if (fs::weakly_canonical(d, ec) == out_canon)
+        throw MergeError(d + " is also --out: merge into a folder of its own");
+      shards.push_back(read_shard_folder(d));
+    }
+    const BatchRecord& first = shards.front().record;
+    for (std::size_t i = 1; i < shards.size(); ++i) {
+      if (const std::string d = same_batch(first, shards[i].record); !d.empty())
+        throw MergeError(fmt::format("{} and {} hold shards of different batches: {}",
+                                     shards.front().dir, shards[i].dir, d));
+    }
+    // Every shard once.
+    const int count = first.shard ? first.shard->count : 1;
+    std::map<int, std::string> by_index;
+    for (const ShardFolder& f : shards) {
+      const int k = f.record.shard ? f.record.shard->index : 1;
+      auto [it, fresh] = by_index.try_emplace(k, f.dir);
+      if (!fresh)
+        throw MergeError(
+            fmt::format("{} and {} both hold shard {}/{}", it->second, f.dir, k, count));
+    }
+    std::string missing;
+    for (int k = 1; k <= count; ++k)
+      if (!by_index.count(k))
+        missing += fmt::format("{}{}/{}", missing.empty() ? "" : ", ", k, count);
+    if (!missing.empty())
+      throw MergeError(fmt::format("shard{} {} {} missing (a batch of {} shards needs all of them)",
+                                   missing.find(',') == std::string::npos ? "" : "s", missing,
+                                   missing.find(',') == std::string::npos ? "is" : "are", count));
+    if (const std::string c = provenance_conflict(shards); !c.empty())
+      throw MergeError("the shards' runs were made differently: " + c);
+
+    // The runs in the whole batch's order.
+    std::vector<std::optional<RunSummary>> slots(first.plan_runs);
+    std::vector<BatchRecord::Run> planned(first.plan_runs);
+    std::vector<fs::path> run_dirs(first.plan_runs);
+    double wall_s = 0;
+    for (const ShardFolder& f : shards) {
+      wall_s = std::max(wall_s, *f.record.wall_time_s);
+      for (std::size_t i = 0; i < f.runs.size(); ++i) {
+        const BatchRecord::Run& p = f.record.planned[i];
+        if (p.index >= slots.size() || slots[p.index])
+          throw MergeError(fmt::format("{}/batch.json: run {} of {} seed {} is out of place", f.dir,
+                                       p.index, p.scenario, p.seed));
+        slots[p.index] = f.runs[i];
+        planned[p.index] = p;
+        run_dirs[p.index] = fs::absolute(fs::path(f.dir) / p.dir);
+      }
+    }
+    std::vector<RunSummary> runs;
+    for (std::size_t i = 0; i < slots.size(); ++i) {
+      if (!slots[i]) throw MergeError(fmt::format("run {} of the batch is in no shard", i));
+      runs.push_back(*slots[i]);
+    }
+
+    const fs::path out = out_dir;
+    for (const auto& p : planned) {
+      const fs::path link = out / p.dir;
+      if (fs::exists(fs::symlink_status(link)) && !fs::is_symlink(fs::symlink_status(link)))
+        throw MergeError(
+            fmt::format("{} already holds a run folder ({}): merge into a new or empty folder",
+                        out_dir, link.string()));
+    }
+    fs::create_directories(out / "runs", ec);
+    if (ec) throw MergeError("cannot create " + out_dir + ": " + ec.message());
+    for (std::size_t i = 0; i < planned.size(); ++i) {
+      const fs::path link = out / planned[i].dir;
+      fs::remove(link, ec);
+      fs::create_directory_symlink(run_dirs[i], link, ec);
+      if (ec) throw MergeError("cannot link " + link.string() + ": " + ec.message());
+    }
+    BatchRecord merged = first;
+    merged.shard.reset();
+    merged.planned = planned;
+    merged.wall_time_s = wall_s;
+    write_batch_results(out, merged, merged.command + " --out " + out_dir, runs, wall_s);
+    write_batch_record((out / "batch.json").string(), merged);
+    int successes = 0;
+    for (const auto& r : runs) successes += r.status == "success";
+    std::cout << fmt::format(
+        "dock6d merge: {} shards, {}/{} runs succeeded ({:.1f} %); {} and {}\n", shards.size(),
+        successes, runs.size(), runs.empty() ? 0.0 : 100.0 * successes / runs.size(),
+        (out / "results.csv").string(), (out / "summary.md").string());
+    return successes == static_cast<int>(runs.size()) ? 0 : 1;
+  } catch (const MergeError& e) {
+    std::cerr << "dock6d merge: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "dock6d merge: " << e.what() << "\n";
+    return 2;
+  }
 }
 
 }  // namespace dock6d::tools

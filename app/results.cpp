@@ -94,7 +94,9 @@ std::string provenance_markdown(const std::vector<RunSummary>& runs) {
 
 }  // namespace
 
-void write_summary_json(const std::string& path, const RunSummary& s) {
+namespace {
+
+nlohmann::ordered_json summary_to_json(const RunSummary& s) {
   nlohmann::ordered_json j;
   j["mission"] = s.mission;
   j["scenario"] = s.scenario;
@@ -128,24 +130,12 @@ void write_summary_json(const std::string& path, const RunSummary& s) {
   j["git_commit"] = s.git_commit;
   j["build_type"] = s.build_type;
   j["video_codec"] = s.video_codec;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << j.dump(2) << "\n";
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
+  return j;
 }
 
-RunSummary read_summary_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": no summary.json");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(path + ": malformed summary.json: " + e.what());
-  }
+// Unknown keys are ignored and missing ones keep RunSummary's defaults, so
+// an older file still reads.
+RunSummary summary_from_json(const nlohmann::json& j) {
   RunSummary s;
   auto str = [&](const char* k, std::string* out) {
     if (j.contains(k) && j[k].is_string()) *out = j[k].get<std::string>();
@@ -191,6 +181,44 @@ RunSummary read_summary_json(const std::string& path) {
   str("build_type", &s.build_type);
   str("video_codec", &s.video_codec);
   return s;
+}
+
+}  // namespace
+
+void write_summary_json(const std::string& path, const RunSummary& s) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << summary_to_json(s).dump(2) << "\n";
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
+}
+
+RunSummary read_summary_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": no summary.json");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path + ": malformed summary.json: " + e.what());
+  }
+  if (!j.is_object()) throw std::runtime_error(path + ": malformed summary.json: not an object");
+  return summary_from_json(j);
+}
+
+std::string summary_json_line(const RunSummary& s) { return summary_to_json(s).dump(); }
+
+RunSummary summary_from_json_line(const std::string& line) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(line);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("malformed run summary: ") + e.what());
+  }
+  if (!j.is_object()) throw std::runtime_error("malformed run summary: not a JSON object");
+  return summary_from_json(j);
 }
 
 bool TelemetryWriter::open(const std::string& path, int max_dof) {

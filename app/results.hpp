@@ -55,6 +55,11 @@ void write_summary_json(const std::string& path, const RunSummary& s);
 // Reads a summary.json written by write_summary_json. Throws
 // std::runtime_error on a missing or malformed file.
 RunSummary read_summary_json(const std::string& path);
+// The same keys as one line of JSON (no newline), for a batch's
+// results.jsonl, and back; summary_from_json_line throws std::runtime_error
+// on a line that is not a JSON object.
+std::string summary_json_line(const RunSummary& s);
+RunSummary summary_from_json_line(const std::string& line);
 
 // telemetry.csv: t, rig angle, wheel speed, joint angles, blob error.
 class TelemetryWriter {

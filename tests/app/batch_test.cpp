@@ -1,16 +1,20 @@
 // dock6d batch's runner: job plan, child processes J at a time, a crashing
-// child is an error row, results in the same order whatever J, SIGTERM
-// stops the batch.
+// or killed child is an error row, results in the same order whatever J,
+// SIGTERM stops the batch and --resume finishes it; shards are disjoint and
+// cover the batch, and merging them gives the whole batch's results.
 #include "app/batch.hpp"
 
 #include <gtest/gtest.h>
 #include <pthread.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -25,17 +29,44 @@ const char* kScenarios = R"(scenarios:
 )";
 
 // A stand-in for `dock6d run`: writes a summary from its arguments; seed 2
-// crashes, seed 11 fails with dock_miss.
+// crashes, seed 11 fails with dock_miss. Like `dock6d run`, it writes an
+// `incomplete` summary first, and on SIGTERM an interrupted one. It takes
+// FAKE_RUN_S seconds (default 0) and notes each seed it runs in the batch
+// folder's ran.log; FAKE_TREE_HASH is the tree hash it reports.
 const char* kFakeRun = R"(#!/bin/sh
 # argv: run MISSION --scenario S#NAME --seed N --out DIR
 seed="$6"; out="$8"
+mkdir -p "$out"
+echo "$seed" >> "$out/../../ran.log"
+printf '{"seed":%s,"status":"error","failure_reason":"incomplete"}\n' "$seed" > "$out/summary.json"
+trap 'printf "{\"seed\":%s,\"status\":\"failure\",\"failure_reason\":\"interrupted\",\"interrupted\":true}\n" "$seed" > "$out/summary.json"; exit 1' TERM
+if [ -n "$FAKE_RUN_S" ]; then sleep "$FAKE_RUN_S" & wait $!; fi
 case "$seed" in
   2) kill -SEGV $$ ;;
   11) status=failure; reason=dock_miss ;;
   *) status=success; reason= ;;
 esac
+printf '{"mission":"m","scenario":"x","seed":%s,"status":"%s","failure_reason":"%s","sim_time_s":%s.5,"docked":true,"lifted":true,"time_to_dock_s":4,"tree_hash":"%s","noise":"ideal","noise_terms":{"pixel_noise_sigma":0.5}}\n' "$seed" "$status" "$reason" "$seed" "$FAKE_TREE_HASH" > "$out/summary.json"
+exit 0
+)";
+
+// A stand-in whose seeds end in every way a run can go wrong.
+const char* kErrorsRun = R"(#!/bin/sh
+seed="$6"; out="$8"
 mkdir -p "$out"
-printf '{"mission":"m","scenario":"x","seed":%s,"status":"%s","failure_reason":"%s","sim_time_s":%s.5,"docked":true,"lifted":true,"time_to_dock_s":4}\n' "$seed" "$status" "$reason" "$seed" > "$out/summary.json"
+printf '{"seed":%s,"status":"error","failure_reason":"incomplete"}\n' "$seed" > "$out/summary.json"
+ok='{"status":"success","docked":true,"lifted":true}'
+case "$seed" in
+  1) echo "$ok" > "$out/summary.json" ;;
+  2) kill -SEGV $$ ;;
+  3) kill -KILL $$ ;;
+  4) trap 'echo "{\"status\":\"failure\",\"failure_reason\":\"interrupted\",\"interrupted\":true}" > "$out/summary.json"; exit 1' TERM
+     kill -TERM $$ ;;
+  5) echo "$ok" > "$out/summary.json"; exit 3 ;;
+  6) rm "$out/summary.json" ;;
+  7) echo '{"status": ' > "$out/summary.json" ;;
+  8) echo '{"status":"error","failure_reason":"invalid_world","failure_message":"w.yaml:1:1: bad"}' > "$out/summary.json"; exit 2 ;;
+esac
 exit 0
 )";
 
@@ -51,8 +82,14 @@ class BatchRunner : public ::testing::Test {
     std::ofstream(dir_ / "m.yaml") << "mission: m\n";
     std::ofstream(dir_ / "fake_run") << kFakeRun;
     fs::permissions(dir_ / "fake_run", fs::perms::owner_all);
+    unsetenv("FAKE_RUN_S");
+    unsetenv("FAKE_TREE_HASH");
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override {
+    unsetenv("FAKE_RUN_S");
+    unsetenv("FAKE_TREE_HASH");
+    fs::remove_all(dir_);
+  }
 
   BatchOptions options(int jobs, const std::string& out) {
     BatchOptions o;
@@ -61,7 +98,60 @@ class BatchRunner : public ::testing::Test {
     o.scenarios_file = (dir_ / "s.yaml").string();
     o.out_dir = (dir_ / out).string();
     o.jobs = jobs;
+    o.command_line = "dock6d batch m.yaml --scenarios s.yaml";
     return o;
+  }
+
+  BatchOptions shard(int k, int n, const std::string& out) {
+    BatchOptions o = options(2, out);
+    o.shard = BatchShard{k, n};
+    return o;
+  }
+
+  // A file of a batch folder with the folder's path made DIR and the wall
+  // times (summary.md's last line) left out: what merged and whole batches
+  // must have alike.
+  std::string without_wall_time(const std::string& out, const std::string& file) {
+    if (file == "results.csv") return csv_without_wall_time(out);
+    std::string text = testing_read(dir_ / out / file);
+    const std::string path = (dir_ / out).string();
+    for (std::size_t at; (at = text.find(path)) != std::string::npos;)
+      text.replace(at, path.size(), "DIR");
+    std::stringstream in(text);
+    std::string line, kept;
+    const std::regex wall(R"("wall_time_s":[^,}]*)");
+    while (std::getline(in, line)) {
+      if (line.find(" at a time, wall time ") != std::string::npos) continue;
+      kept += std::regex_replace(line, wall, "") + "\n";
+    }
+    return kept;
+  }
+
+  static std::string testing_read(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+  // The seeds the stand-in ran into `out`, in the order they started
+  // (with one job at a time), else sorted.
+  std::vector<std::string> ran(const std::string& out, bool sorted = false) {
+    std::ifstream in(dir_ / out / "ran.log");
+    std::vector<std::string> seeds;
+    for (std::string l; std::getline(in, l);) seeds.push_back(l);
+    if (sorted) std::sort(seeds.begin(), seeds.end());
+    return seeds;
+  }
+
+  // merge_main's exit code and what it printed on stderr.
+  std::pair<int, std::string> merge(const std::vector<std::string>& shards,
+                                    const std::string& out) {
+    std::vector<std::string> dirs;
+    for (const auto& s : shards) dirs.push_back((dir_ / s).string());
+    ::testing::internal::CaptureStderr();
+    const int code = merge_main(dirs, (dir_ / out).string());
+    return {code, ::testing::internal::GetCapturedStderr()};
   }
 
   // results.csv without the wall-time column, which is the only thing that
@@ -198,6 +288,247 @@ TEST_F(BatchRunner, SigtermStopsTheJobsAndRestoresTheHandler) {
   struct sigaction now {};
   sigaction(SIGTERM, nullptr, &now);
   EXPECT_EQ(now.sa_handler, SIG_DFL);  // what the test process had before
+}
+
+TEST(BatchShards, ParseAcceptsKOfNAndRefusesTheRest) {
+  ASSERT_TRUE(parse_shard("1/1"));
+  EXPECT_EQ(*parse_shard("3/10"), (BatchShard{3, 10}));
+  EXPECT_EQ(*parse_shard("10/10"), (BatchShard{10, 10}));
+  for (const char* bad : {"0/2", "3/2", "1/0", "0/0", "-1/2", "+1/2", "1/-2", "a/b", "2", "", "/",
+                          "1/", "/3", "1/2/3", "1.5/3", " 1/2", "1/2 ", "1234567890/1234567891"}) {
+    std::string why;
+    EXPECT_FALSE(parse_shard(bad, &why)) << bad;
+    EXPECT_EQ(why.rfind(std::string("'") + bad + "': ", 0), 0u) << why;
+  }
+  std::string why;
+  parse_shard("3/2", &why);
+  EXPECT_EQ(why, "'3/2': K must be from 1 to N");
+}
+
+TEST_F(BatchRunner, ShardsAreDisjointAndCoverTheBatchRunForRun) {
+  const ScenarioFile f = parse_scenario_text(kScenarios, "s.yaml");
+  auto o = options(2, "out");
+  o.runs = 7;  // 14 runs: 7 of C-1 near, then 7 of C-2 left
+  const std::vector<BatchJob> plan = plan_batch(f, o);
+  ASSERT_EQ(plan.size(), 14u);
+  for (std::size_t i = 0; i < plan.size(); ++i) EXPECT_EQ(plan[i].index, i);
+  for (int n = 1; n <= 16; ++n) {
+    std::vector<int> seen(plan.size(), 0);
+    std::size_t smallest = plan.size(), largest = 0;
+    for (int k = 1; k <= n; ++k) {
+      const std::vector<BatchJob> s = shard_jobs(plan, {k, n});
+      smallest = std::min(smallest, s.size());
+      largest = std::max(largest, s.size());
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        ++seen[s[i].index];
+        // The job itself, not a copy with another seed or folder.
+        EXPECT_EQ(s[i].seed, plan[s[i].index].seed);
+        EXPECT_EQ(s[i].out_dir, plan[s[i].index].out_dir);
+        if (i > 0) {
+          EXPECT_LT(s[i - 1].index, s[i].index);  // in the batch's order
+        }
+      }
+    }
+    for (std::size_t i = 0; i < plan.size(); ++i)
+      EXPECT_EQ(seen[i], 1) << "run " << i << " with " << n << " shards";
+    EXPECT_LE(largest - smallest, 1u) << n << " shards";
+  }
+  // Every third run from the second: both rows in each shard.
+  std::vector<std::uint64_t> seeds;
+  for (const auto& j : shard_jobs(plan, {2, 3})) seeds.push_back(j.seed);
+  EXPECT_EQ(seeds, (std::vector<std::uint64_t>{2, 5, 10, 13, 16}));
+}
+
+TEST_F(BatchRunner, MergedShardsAreTheWholeBatch) {
+  ASSERT_EQ(batch_main(options(2, "whole")), 1);  // seed 2 crashes, seed 11 fails
+  // The plan is seeds 1 2 3 10 11: shard 1/3 runs 1 and 10, 2/3 runs 2 and
+  // 11, 3/3 runs 3.
+  ASSERT_EQ(batch_main(shard(1, 3, "s1")), 0);
+  ASSERT_EQ(batch_main(shard(2, 3, "s2")), 1);
+  ASSERT_EQ(batch_main(shard(3, 3, "s3")), 0);
+  EXPECT_EQ(ran("s1", true), (std::vector<std::string>{"1", "10"}));
+  EXPECT_EQ(ran("s2", true), (std::vector<std::string>{"11", "2"}));
+  EXPECT_EQ(ran("s3", true), (std::vector<std::string>{"3"}));
+  const auto [code, err] = merge({"s3", "s1", "s2"}, "merged");  // in any order
+  EXPECT_EQ(code, 1) << err;                                     // not every run succeeded
+  EXPECT_EQ(err, "");
+  for (const char* file : {"results.csv", "results.jsonl", "summary.md"})
+    EXPECT_EQ(without_wall_time("merged", file), without_wall_time("whole", file)) << file;
+  EXPECT_NE(without_wall_time("merged", "summary.md")
+                .find("Command: `dock6d batch m.yaml "
+                      "--scenarios s.yaml --out DIR`"),
+            std::string::npos);
+  EXPECT_NE(without_wall_time("s2", "summary.md").find("--out DIR --shard 2/3`"),
+            std::string::npos);
+  // The merged folder's runs are the shards' run folders.
+  const fs::path link = dir_ / "merged" / "runs" / "C-2_left_11";
+  ASSERT_TRUE(fs::is_symlink(link));
+  EXPECT_EQ(fs::canonical(link), fs::canonical(dir_ / "s2" / "runs" / "C-2_left_11"));
+  const BatchRecord merged = read_batch_record((dir_ / "merged" / "batch.json").string());
+  EXPECT_FALSE(merged.shard);
+  EXPECT_EQ(merged.planned.size(), 5u);
+  EXPECT_EQ(same_batch(merged, read_batch_record((dir_ / "whole" / "batch.json").string())), "");
+  // Merging again into the same folder replaces its links and results.
+  EXPECT_EQ(merge({"s1", "s2", "s3"}, "merged").first, 1);
+  EXPECT_EQ(without_wall_time("merged", "results.csv"), without_wall_time("whole", "results.csv"));
+}
+
+TEST_F(BatchRunner, MergeRefusesWhatIsNotOneWholeBatch) {
+  ASSERT_EQ(batch_main(shard(1, 2, "a1")), 1);
+  ASSERT_EQ(batch_main(shard(2, 2, "a2")), 1);
+  std::filesystem::create_directories(dir_ / "empty");
+  auto refused = [&](const std::vector<std::string>& dirs, const std::string& out,
+                     const std::string& says) {
+    const auto [code, err] = merge(dirs, out);
+    EXPECT_EQ(code, 2) << err;
+    EXPECT_NE(err.find(says), std::string::npos) << err;
+  };
+  refused({"a1"}, "m", "shard 2/2 is missing");
+  refused({"a1", "a1", "a2"}, "m", "both hold shard 1/2");
+  refused({"a1", "a2", "empty"}, "m", "not a dock6d batch folder");
+  refused({"a1", "a2"}, "a2", "is also --out");
+  refused({}, "m", "no shard folders given");
+  // Another batch: other --runs, other noise, other seeds, other scenarios.
+  auto other = shard(2, 2, "b2");
+  other.runs = 3;
+  ASSERT_EQ(batch_main(other), 1);
+  refused({"a1", "b2"}, "m", "--runs differs (0 and 3)");
+  other = shard(2, 2, "c2");
+  other.extra_run_args = {"--noise", "hardware_like"};
+  ASSERT_EQ(batch_main(other), 1);
+  refused({"a1", "c2"}, "m",
+          "the options passed to every run differs ('' and '--noise hardware_like')");
+  other = shard(2, 2, "d2");
+  other.seed_base = 100001;
+  ASSERT_EQ(batch_main(other), 0);
+  refused({"a1", "d2"}, "m", "--seed-base differs (none and 100001)");
+  refused({"a1", "a2", "d2"}, "m", "different batches");
+  std::ofstream(dir_ / "s.yaml", std::ios::app)
+      << "  - {name: C-3 back, category: C-3, runs: 1, seed: 20}\n";
+  ASSERT_EQ(batch_main(shard(2, 2, "e2")), 1);
+  refused({"a1", "e2"}, "m", "the scenario file differs");
+  std::ofstream(dir_ / "s.yaml") << kScenarios;
+  ASSERT_EQ(batch_main(shard(2, 3, "f2")), 1);
+  refused({"a1", "f2"}, "m", "the number of shards differs (2 and 3)");
+  // The same options, but a shard whose runs were made with another tree.
+  setenv("FAKE_TREE_HASH", "0123456789abcdef", 1);
+  ASSERT_EQ(batch_main(shard(2, 2, "g2")), 1);
+  refused({"a1", "g2"}, "m", "was run with tree_hash '' in");
+  // A shard that has not finished (stopped): no wall time in its batch.json.
+  BatchRecord r = read_batch_record((dir_ / "a2" / "batch.json").string());
+  r.wall_time_s.reset();
+  write_batch_record((dir_ / "a2" / "batch.json").string(), r);
+  refused({"a1", "a2"}, "m", "shard 2/2 has not finished");
+  EXPECT_FALSE(fs::exists(dir_ / "m" / "results.csv"));  // nothing was written
+}
+
+TEST_F(BatchRunner, ResumeAfterSigtermGivesTheUninterruptedResults) {
+  setenv("FAKE_RUN_S", "0.3", 1);
+  ASSERT_EQ(batch_main(options(1, "whole")), 1);
+  auto o = options(1, "stopped");
+  const auto jobs = plan_batch(parse_scenario_text(kScenarios, "s.yaml"), o);
+  // SIGTERM once the third run (seed 3) has started: seed 1 has finished,
+  // seed 2 has crashed, seed 3 is stopped, 10 and 11 never start.
+  const pthread_t batch_thread = pthread_self();
+  std::thread stopper([&] {
+    const fs::path third = fs::path(jobs[2].out_dir) / "summary.json";
+    for (int i = 0; i < 1000 && !fs::exists(third); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    pthread_kill(batch_thread, SIGTERM);
+  });
+  ::testing::internal::CaptureStdout();
+  EXPECT_EQ(batch_main(o), 1);
+  const std::string said = ::testing::internal::GetCapturedStdout();
+  stopper.join();
+  EXPECT_NE(said.find("interrupted, 3 runs not finished"), std::string::npos) << said;
+  EXPECT_EQ(ran("stopped"), (std::vector<std::string>{"1", "2", "3"}));
+  const std::string stopped_csv = csv_without_wall_time("stopped");
+  EXPECT_NE(stopped_csv.find("C-1 near,C-1,3,error,interrupted,"), std::string::npos)
+      << stopped_csv;
+  EXPECT_NE(stopped_csv.find("C-2 left,C-2,11,error,interrupted,"), std::string::npos);
+  EXPECT_FALSE(read_batch_record((dir_ / "stopped" / "batch.json").string()).wall_time_s);
+
+  o.resume = true;
+  ::testing::internal::CaptureStdout();
+  EXPECT_EQ(batch_main(o), 1);
+  const std::string resumed = ::testing::internal::GetCapturedStdout();
+  EXPECT_NE(resumed.find("resuming " + o.out_dir + ": 1 of 5 runs finished, running 4"),
+            std::string::npos)
+      << resumed;
+  // Seed 1 is not run again; the crash (an error) and the rest are.
+  EXPECT_EQ(ran("stopped"), (std::vector<std::string>{"1", "2", "3", "2", "3", "10", "11"}));
+  for (const char* file : {"results.csv", "results.jsonl", "summary.md"})
+    EXPECT_EQ(without_wall_time("stopped", file), without_wall_time("whole", file)) << file;
+  EXPECT_TRUE(read_batch_record((dir_ / "stopped" / "batch.json").string()).wall_time_s);
+  // Resumed again, it runs only its error (the crash) again.
+  EXPECT_EQ(batch_main(o), 1);
+  EXPECT_EQ(ran("stopped").size(), 8u);
+  EXPECT_EQ(ran("stopped").back(), "2");
+  EXPECT_EQ(without_wall_time("stopped", "results.csv"), without_wall_time("whole", "results.csv"));
+}
+
+TEST_F(BatchRunner, ResumeRefusesAnotherBatchAndAFolderWithoutOne) {
+  auto o = options(2, "r");
+  o.resume = true;
+  EXPECT_EQ(batch_main(o), 2);  // no batch.json
+  o.resume = false;
+  o.shard = BatchShard{1, 2};
+  ASSERT_EQ(batch_main(o), 1);
+  o.resume = true;
+  o.runs = 4;
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(batch_main(o), 2);
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find(
+                "the folder holds another batch: --runs differs (0 and 4)"),
+            std::string::npos);
+  o.runs = 0;
+  o.shard = BatchShard{2, 2};
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(batch_main(o), 2);
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("the shard differs (1/2 and 2/2)"),
+            std::string::npos);
+  o.shard = BatchShard{1, 2};
+  o.jobs = 1;  // how many at a time is not what the batch is
+  EXPECT_EQ(batch_main(o), 1);
+}
+
+TEST_F(BatchRunner, EveryWayARunEndsBadlyIsAnErrorRowAndTheBatchGoesOn) {
+  std::ofstream(dir_ / "errors_run") << kErrorsRun;
+  fs::permissions(dir_ / "errors_run", fs::perms::owner_all);
+  std::ofstream(dir_ / "e.yaml")
+      << "scenarios:\n  - {name: C-1 near, category: C-1, runs: 8, seed: 1}\n";
+  auto o = options(2, "errors");
+  o.executable = (dir_ / "errors_run").string();
+  o.scenarios_file = (dir_ / "e.yaml").string();
+  EXPECT_EQ(batch_main(o), 1);
+  std::ifstream in(dir_ / "errors" / "results.csv");
+  std::string row;
+  std::getline(in, row);
+  std::vector<std::string> got;  // scenario, category, seed, status, reason
+  while (std::getline(in, row)) {
+    std::stringstream fields(row);
+    std::string f, first;
+    for (int i = 0; i < 5 && std::getline(fields, f, ','); ++i) first += (i ? "," : "") + f;
+    got.push_back(first);
+  }
+  const std::vector<std::string> want = {
+      "C-1 near,C-1,1,success,",          "C-1 near,C-1,2,error,crashed",
+      "C-1 near,C-1,3,error,killed",      "C-1 near,C-1,4,error,killed",
+      "C-1 near,C-1,5,error,crashed",     "C-1 near,C-1,6,error,no_summary",
+      "C-1 near,C-1,7,error,bad_summary", "C-1 near,C-1,8,error,invalid_world"};
+  EXPECT_EQ(got, want);
+  std::vector<RunSummary> runs;
+  std::ifstream jsonl(dir_ / "errors" / "results.jsonl");
+  for (std::string l; std::getline(jsonl, l);) runs.push_back(summary_from_json_line(l));
+  ASSERT_EQ(runs.size(), 8u);
+  EXPECT_EQ(runs[1].failure_message, "the run was killed by signal 11 (Segmentation fault)");
+  EXPECT_EQ(runs[2].failure_message, "the run was killed by signal 9 (Killed)");
+  EXPECT_EQ(runs[3].failure_message, "the run was stopped by a signal");
+  EXPECT_NE(runs[4].failure_message.find("the run exited 3"), std::string::npos);
+  EXPECT_EQ(runs[7].failure_message, "w.yaml:1:1: bad");  // the run's own error is kept
+  // None of these is the batch's interruption: it finished.
+  EXPECT_TRUE(read_batch_record((dir_ / "errors" / "batch.json").string()).wall_time_s);
 }
 
 TEST(BatchProgress, LineShowsCountsAndEta) {

@@ -2,8 +2,9 @@
 // every scenario `runs` times (seeds seed, seed+1, ...), each run a child
 // `dock6d run`, J at a time; writes DIR/results.csv and DIR/summary.md
 // (Table I). Extensions: --world W, --noise PROFILE, --faults F and
-// --build-seed N are passed to every run; --seed-base N draws held-out seeds
-// (app/batch.hpp).
+// --build-seed N are passed to every run; --seed-base N draws held-out seeds;
+// --shard K/N runs one slice of the runs (`dock6d merge` joins the slices);
+// --resume DIR finishes a stopped batch in DIR (app/batch.hpp).
 #include "app/batch.hpp"
 
 #include <unistd.h>
@@ -28,6 +29,8 @@ struct BatchArgs {
   std::string build_seed;
   std::vector<std::string> raw;
   std::uint64_t seed_base = 0;
+  std::string shard;
+  std::string resume;
 };
 
 std::string self_executable() {
@@ -48,7 +51,7 @@ const dock6d::cli::Command batch_cmd{
           ->check(CLI::Range(1, 1000000));
       sub.add_option("--jobs,-j", a->jobs, "Runs at a time (default: the number of cores)")
           ->check(CLI::Range(1, 256));
-      sub.add_option("--out", a->out, "Output directory (default out/batch)");
+      auto* out = sub.add_option("--out", a->out, "Output directory (default out/batch)");
       sub.add_option("--world", a->world, "World file passed to every run");
       sub.add_option("--noise", a->noise,
                      "Noise profile overriding every scenario's (e.g. hardware_like)");
@@ -61,12 +64,27 @@ const dock6d::cli::Command batch_cmd{
                          "Held-out seeds: row i runs N + i*S, ..., N + i*S + runs - 1 (S: the "
                          "largest runs of a row), disjoint per row, instead of its own seeds")
               ->check(dock6d::cli::seed_validator());
+      sub.add_option("--shard", a->shard,
+                     "Run only slice K of N (runs K, K+N, K+2N, ... of the batch); "
+                     "`dock6d merge` joins the N folders")
+          ->check(CLI::Validator(
+              [](std::string& s) {
+                std::string why;
+                return dock6d::tools::parse_shard(s, &why) ? std::string() : why;
+              },
+              "K/N"));
+      sub.add_option("--resume", a->resume,
+                     "Finish the batch stopped in DIR (given in place of --out, with the options "
+                     "it was started with): runs that finished are kept, the rest run")
+          ->excludes(out);
       return [a, seed_base] {
         dock6d::tools::BatchOptions o;
         o.executable = self_executable();
         o.mission = a->mission;
         o.scenarios_file = a->scenarios;
-        o.out_dir = a->out;
+        o.out_dir = a->resume.empty() ? a->out : a->resume;
+        o.resume = !a->resume.empty();
+        if (!a->shard.empty()) o.shard = dock6d::tools::parse_shard(a->shard);
         o.runs = a->runs;
         if (seed_base->count() > 0) o.seed_base = a->seed_base;
         o.jobs = a->jobs > 0 ? a->jobs : std::max(1u, std::thread::hardware_concurrency());
@@ -81,8 +99,7 @@ const dock6d::cli::Command batch_cmd{
         o.progress = isatty(STDOUT_FILENO) != 0;
         o.command_line = "dock6d batch " + a->mission + " --scenarios " + a->scenarios +
                          (a->runs ? " --runs " + std::to_string(a->runs) : "") + " --jobs " +
-                         std::to_string(o.jobs) + " --out " + a->out +
-                         (a->world.empty() ? "" : " --world " + a->world) +
+                         std::to_string(o.jobs) + (a->world.empty() ? "" : " --world " + a->world) +
                          (a->noise.empty() ? "" : " --noise " + a->noise) +
                          (a->faults.empty() ? "" : " --faults " + a->faults) +
                          (o.seed_base ? " --seed-base " + std::to_string(a->seed_base) : "") +
