@@ -42,7 +42,7 @@ if [[ -n "${SLURM_ARRAY_TASK_ID:-}" && -z "${DOCK6D_SLURM_STEP:-}" ]]; then
   dir="$out/shard-$k"
   where=(--out "$dir")
   [[ -f "$dir/batch.json" ]] && where=(--resume "$dir")
-  "$DOCK6D" batch "$mission" --scenarios "$scenarios" --jobs "${SLURM_CPUS_PER_TASK:-1}" \
+  "${DOCK6D:-build/dock6d}" batch "$mission" --scenarios "$scenarios" --jobs "${SLURM_CPUS_PER_TASK:-1}" \
     --shard "$k/$shards" "${where[@]}" "$@"
   finish $?
 fi
@@ -50,7 +50,7 @@ fi
 if [[ "${DOCK6D_SLURM_STEP:-}" == merge ]]; then
   dirs=()
   for ((k = 1; k <= shards; ++k)); do dirs+=("$out/shard-$k"); done
-  "$DOCK6D" merge "${dirs[@]}" --out "$out"
+  "${DOCK6D:-build/dock6d}" merge "${dirs[@]}" --out "$out"
   finish $?
 fi
 
