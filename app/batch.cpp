@@ -18,6 +18,7 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "app/interrupt_guard.hpp"
 #include "app/provenance.hpp"
@@ -66,12 +67,14 @@ bool is_stop_signal(int sig) {
 
 // Reads what the child wrote; a missing or unreadable summary is an error.
 // Runs that did not end on their own are `error` whatever their summary
-// says: `interrupted` when the batch was stopping (--resume runs them),
-// `killed` when a stop signal from outside ended the run (caught, so that
-// it wrote an interrupted summary, or not), `crashed` for any other signal
-// or an exit code a run does not give.
+// says: `interrupted` when the batch stopped them (`stopped_by_batch`: it
+// sent them SIGTERM; --resume runs them again, since a run stopped late,
+// in the evaluator's hold, may not know it was cut short), `killed` when a
+// stop signal from outside ended the run (caught, so that it wrote an
+// interrupted summary, or not), `crashed` for any other signal or an exit
+// code a run does not give.
 RunSummary collect(const BatchOptions& options, const BatchJob& job, int wait_status, double wall_s,
-                   bool batch_interrupted) {
+                   bool stopped_by_batch) {
   const std::string summary = (fs::path(job.out_dir) / "summary.json").string();
   std::string why;
   const bool signaled = WIFSIGNALED(wait_status);
@@ -91,8 +94,7 @@ RunSummary collect(const BatchOptions& options, const BatchJob& job, int wait_st
       return error_summary(options, job, "bad_summary", e.what());
     }
     if (s.wall_time_s <= 0) s.wall_time_s = wall_s;
-    const bool unfinished = s.status == "error" && s.failure_reason == "incomplete";
-    if (batch_interrupted && (s.interrupted || signaled || unfinished)) {
+    if (stopped_by_batch) {
       s.status = "error";
       s.failure_reason = "interrupted";
       s.failure_message = "the batch was interrupted";
@@ -108,7 +110,7 @@ RunSummary collect(const BatchOptions& options, const BatchJob& job, int wait_st
     }
     return s;
   }
-  if (batch_interrupted)
+  if (stopped_by_batch)
     return error_summary(options, job, "interrupted", "the batch was interrupted");
   RunSummary s = error_summary(options, job, signaled ? signal_reason : "no_summary",
                                why.empty() ? "the run wrote no summary.json" : why);
@@ -262,6 +264,7 @@ std::vector<RunSummary> run_batch(
   struct Running {
     std::size_t index;
     Clock::time_point start;
+    bool stopped = false;  // sent SIGTERM by the batch
   };
   std::vector<RunSummary> results(jobs.size());
   std::vector<bool> done_flags(jobs.size(), false);
@@ -290,7 +293,10 @@ std::vector<RunSummary> run_batch(
       ++next;
     }
     if (interrupt.requested() && !forwarded) {
-      for (const auto& [pid, r] : running) kill(pid, SIGTERM);
+      for (auto& [pid, r] : running) {
+        kill(pid, SIGTERM);
+        r.stopped = true;
+      }
       forwarded = true;
     }
     if (running.empty()) break;  // stopped: nothing left to wait for
@@ -304,8 +310,9 @@ std::vector<RunSummary> run_batch(
     if (it == running.end()) continue;
     const std::size_t i = it->second.index;
     const double wall = std::chrono::duration<double>(Clock::now() - it->second.start).count();
+    const bool stopped = it->second.stopped;
     running.erase(it);
-    results[i] = collect(options, jobs[i], status, wall, interrupt.requested());
+    results[i] = collect(options, jobs[i], status, wall, stopped);
     done_flags[i] = true;
     ++done;
     if (on_done) on_done(done, jobs.size(), results[i]);
@@ -569,12 +576,29 @@ int batch_main(const BatchOptions& options) {
     return 2;
   }
 
-  // What --resume keeps; the rest runs.
+  // What --resume keeps; the rest runs. Besides its folder, a run's row in
+  // the stopped batch's results.jsonl (when the batch lived to write it)
+  // has a say: a run the batch recorded as an error (it stopped it) runs
+  // again.
+  std::set<std::pair<std::string, std::uint64_t>> recorded_errors;
+  if (options.resume) {
+    std::ifstream in(out_dir / "results.jsonl");
+    for (std::string line; std::getline(in, line);) {
+      try {
+        const RunSummary r = summary_from_json_line(line);
+        if (r.status == "error") recorded_errors.emplace(r.scenario, r.seed);
+      } catch (const std::exception&) {
+        // A line cut short: the run folders decide.
+      }
+    }
+  }
   std::vector<RunSummary> results(jobs.size());
   std::vector<BatchJob> todo;
   std::vector<std::size_t> todo_slot;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
-    std::optional<RunSummary> kept = options.resume ? finished_run(jobs[i]) : std::nullopt;
+    std::optional<RunSummary> kept;
+    if (options.resume && !recorded_errors.count({jobs[i].scenario, jobs[i].seed}))
+      kept = finished_run(jobs[i]);
     if (kept) {
       results[i] = std::move(*kept);
     } else {

@@ -70,6 +70,16 @@ esac
 exit 0
 )";
 
+// A stand-in run that, stopped, writes a summary that does not say so (a
+// run stopped in the evaluator's hold check finds the target not held).
+const char* kLateRun = R"(#!/bin/sh
+seed="$6"; out="$8"
+mkdir -p "$out"
+echo "$seed" >> "$out/../../ran.log"
+trap 'kill $! 2>/dev/null; echo "{\"status\":\"failure\",\"failure_reason\":\"not_held\"}" > "$out/summary.json"; exit 1' TERM
+sleep 30 & wait $!
+)";
+
 // A stand-in run that only waits to be stopped.
 const char* kSlowRun = "#!/bin/sh\nexec sleep 30\n";
 
@@ -466,6 +476,33 @@ TEST_F(BatchRunner, ResumeAfterSigtermGivesTheUninterruptedResults) {
   EXPECT_EQ(ran("stopped").size(), 8u);
   EXPECT_EQ(ran("stopped").back(), "2");
   EXPECT_EQ(without_wall_time("stopped", "results.csv"), without_wall_time("whole", "results.csv"));
+}
+
+TEST_F(BatchRunner, ARunTheBatchStoppedIsRunAgainWhateverItsSummarySays) {
+  ASSERT_EQ(batch_main(options(1, "whole")), 1);
+  std::ofstream(dir_ / "late_run") << kLateRun;
+  fs::permissions(dir_ / "late_run", fs::perms::owner_all);
+  auto o = options(1, "late");
+  o.executable = (dir_ / "late_run").string();
+  const pthread_t batch_thread = pthread_self();
+  std::thread stopper([&] {
+    for (int i = 0; i < 1000 && !fs::exists(dir_ / "late" / "ran.log"); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    pthread_kill(batch_thread, SIGTERM);
+  });
+  EXPECT_EQ(batch_main(o), 1);
+  stopper.join();
+  EXPECT_EQ(read_summary_json((dir_ / "late" / "runs" / "C-1_near_1" / "summary.json").string())
+                .failure_reason,
+            "not_held");  // the run's own word: a finished failure
+  EXPECT_NE(csv_without_wall_time("late").find("C-1 near,C-1,1,error,interrupted,"),
+            std::string::npos);
+  o.executable = (dir_ / "fake_run").string();
+  o.resume = true;
+  EXPECT_EQ(batch_main(o), 1);
+  EXPECT_EQ(ran("late"), (std::vector<std::string>{"1", "1", "2", "3", "10", "11"}));
+  EXPECT_EQ(without_wall_time("late", "results.csv"), without_wall_time("whole", "results.csv"));
 }
 
 TEST_F(BatchRunner, ResumeRefusesAnotherBatchAndAFolderWithoutOne) {

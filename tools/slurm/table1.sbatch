@@ -25,8 +25,9 @@
 # when not given). A task that finds its shard folder already started (a
 # requeued or resubmitted task) finishes it with --resume. Runs that fail
 # are results, not errors: a task or the merge exits non-zero only on bad
-# input or a crash of dock6d itself, and the merge refuses (exit 2, the
-# reason in OUT/slurm/merge.out) when a shard is missing or unfinished.
+# input, a crash of dock6d itself or a shard stopped before it finished,
+# and the merge refuses (exit 2, the reason in OUT/slurm/merge.out) when a
+# shard is missing or unfinished.
 set -uo pipefail
 
 shards="${SHARDS:-10}"
@@ -44,7 +45,14 @@ if [[ -n "${SLURM_ARRAY_TASK_ID:-}" && -z "${DOCK6D_SLURM_STEP:-}" ]]; then
   [[ -f "$dir/batch.json" ]] && where=(--resume "$dir")
   "${DOCK6D:-build/dock6d}" batch "$mission" --scenarios "$scenarios" --jobs "${SLURM_CPUS_PER_TASK:-1}" \
     --shard "$k/$shards" "${where[@]}" "$@"
-  finish $?
+  code=$?
+  # Stopped by a signal: the shard has not finished (its batch.json has no
+  # wall time), so the task has not either.
+  if ((code == 1)) && grep -q '"wall_time_s": null' "$dir/batch.json" 2>/dev/null; then
+    echo "table1.sbatch: shard $k/$shards stopped before it finished; run the task again to finish it" >&2
+    exit 1
+  fi
+  finish "$code"
 fi
 
 if [[ "${DOCK6D_SLURM_STEP:-}" == merge ]]; then
