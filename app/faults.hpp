@@ -1,14 +1,23 @@
-// Fault injection for `dock6d run --faults F.yaml` (missions/faults/): a
-// Robot that wraps the world's and breaks it on a schedule, plus pushes
-// applied to the world. The skills see only the wrapped Robot, so a fault is
-// exactly what the hardware would show them.
+// Fault injection for `dock6d run --faults F.yaml` (missions/faults/; the
+// format, every kind with its keys, units and defaults, is documented in
+// missions/README.md, "Fault files"): a Robot that wraps the world's and
+// breaks it on a schedule, plus the few faults only the world can make
+// (pushes, impulses, a limp joint). The skills see only the wrapped Robot,
+// so a fault is exactly what the hardware would show them.
 //
 //   faults:
 //     - {type: camera_blackout, start_s: 20, duration_s: 3}   # no frames
-//     - {type: latch_failure, count: 1}        # the first latch command does nothing
+//     - {type: latch_failure, attempts: 1}     # the first dock attempt's latching does nothing
 //     - {type: wheel_stuck, start_s: 5, duration_s: 4}        # wheel commands ignored
 //     - {type: encoder_offset, joint: 2, offset_deg: 1.5}     # a miscalibrated joint
-//     - {type: target_push, at_s: 12, force_n: [0, 3, 0], duration_s: 0.2}
+//     - {type: occlusion, during: execute, rect_px: [0, 0, 320, 480]}
+//     - {type: rig_disturbance, start_s: 30, repeat_every_s: 20, impulse_n_m_s: 0.02}
+//
+// When a fault acts (its trigger): from start_s for duration_s (absent: for
+// good), every repeat_every_s again; with `during: NODE` the same times are
+// counted from each moment a node of that type (or label) starts running,
+// and the fault ends when the node stops. The node observer is a trace sink
+// (FaultNodeObserver) the mission run adds to the tree.
 //
 // Errors are world::io::YamlError (a std::runtime_error):
 // `file:line:column: what (expected ...)`; the file is read with the strict
@@ -16,9 +25,16 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <deque>
+#include <functional>
+#include <map>
+#include <optional>
+#include <random>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "executive/node.hpp"
 #include "world/ground_truth.hpp"
 #include "world/robot.hpp"
 
@@ -28,36 +44,73 @@ class SimWorld;
 
 namespace dock6d::tools {
 
+// One fault of a file. Which keys a kind takes is in fault_kinds(); the
+// others keep these defaults.
 struct Fault {
   std::string type;
-  double start_s = 0;
-  double duration_s = 0;
-  int count = 1;
-  int joint = 0;
-  double offset_deg = 0;
-  Eigen::Vector3d force_n = Eigen::Vector3d::Zero();
+  // --- when (every kind) ---
+  double start_s = 0;                // from the run's start, or from the node's (during)
+  std::optional<double> duration_s;  // absent: for good (pushes: one control tick)
+  double repeat_every_s = 0;         // 0: once
+  std::string during;                // a node type or label; empty: the run's clock
+  // --- latch_failure: which latch commands do nothing ---
+  int count = 0;       // the first `count` latch commands
+  int attempts = 0;    // every latch command of the first `attempts` dock attempts
+  int on_attempt = 0;  // every latch command of the on_attempt-th dock attempt
+  // --- what ---
+  int joint = 0;                // encoder_offset, encoder_drift, joint_stall, joint_limp
+  int module = 0;               // module_dead: the arm's module (0: the one at the base)
+  double offset_deg = 0;        // encoder_offset
+  double drift_rad_s = 0;       // encoder_drift
+  double torque_fraction = 0;   // joint_limp: the share of the servo's torque left
+  double max_rad_s = 0;         // wheel_saturation: commands clamped to this
+  double sigma = 40;            // image_noise: grey levels (0-255)
+  std::vector<double> rect_px;  // occlusion: x, y, width, height
+  double grey = 0;              // occlusion: the grey level of the cover
+  Eigen::Vector3d force_n = Eigen::Vector3d::Zero();      // target_push
+  Eigen::Vector3d impulse_n_s = Eigen::Vector3d::Zero();  // target_nudge, table frame
+  double impulse_n_m_s = 0;                               // rig_disturbance, about the pivot axis
+  double delay_s = 0;                                     // command_latency, sensor_latency
+  double jitter_s = 0;                                    // ... plus uniform [0, jitter_s), seeded
+  std::uint64_t seed = 1;                                 // image_noise, latencies
+  // Where the fault is in its file (for messages about it after loading).
+  std::string file;
+  int line = 0, column = 0;
 };
+
+// The kinds, each with the keys it takes besides `type` and the trigger keys.
+const std::map<std::string, std::vector<std::string>>& fault_kinds();
 
 struct FaultPlan {
   std::vector<Fault> faults;
-  // Applies the world-side faults (pushes) due at time t.
-  void apply(world::sim::SimWorld& world, double t_s) const;
+  // The `during:` names, each with where it is written ("file:line:column").
+  std::vector<std::pair<std::string, std::string>> node_names() const;
 };
 
 FaultPlan load_fault_plan(const std::string& path);
 FaultPlan parse_fault_plan(const std::string& text, const std::string& path);
+// Checks a plan against the mission and the robot it will run on: every
+// `during:` names a node type or label of the tree (`node_names`), every
+// joint and module is one of the chain's. Throws world::io::YamlError at the
+// fault, with a did-you-mean for a node name.
+void check_fault_plan(const FaultPlan& plan, const std::set<std::string>& node_names,
+                      const world::model::Chain& chain);
 
+// The faulty robot. Hardware-like faults happen here, at the Robot
+// interface; apply_to_world() makes the world-side ones (target_push,
+// target_nudge, rig_disturbance, joint_limp) and must be called once a
+// control tick. Time moves only in wait(), which also delivers delayed
+// commands and records delayed readings.
 class FaultyRobot final : public world::Robot {
  public:
-  FaultyRobot(world::Robot& inner, const world::GroundTruth& truth, const FaultPlan& plan)
-      : inner_(inner), truth_(truth), plan_(plan) {}
+  FaultyRobot(world::Robot& inner, const world::GroundTruth& truth, const FaultPlan& plan);
   double now() const override { return inner_.now(); }
-  void wait(double dt_s) override { inner_.wait(dt_s); }
+  void wait(double dt_s) override;
   Eigen::VectorXd joint_positions() const override;
   void command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) override;
   void command_joints_at(const Eigen::VectorXd& target_rad,
                          const Eigen::VectorXd& max_speed_rad_s) override;
-  double wheel_speed() const override { return inner_.wheel_speed(); }
+  double wheel_speed() const override;
   void command_wheel_speed(double rad_s) override;
   std::optional<world::CameraFrame> camera_frame() override;
   world::CameraIntrinsics camera_intrinsics() const override { return inner_.camera_intrinsics(); }
@@ -69,13 +122,78 @@ class FaultyRobot final : public world::Robot {
   }
   world::RigInfo rig() const override { return inner_.rig(); }
 
+  // The world-side faults due now. `world` is the world `inner` is.
+  void apply_to_world(world::sim::SimWorld& world);
+
+  // What the node observer reports: a node of `type` (labelled `label`)
+  // started or stopped running. A `dock` node starting is a dock attempt.
+  void node_started(const void* node, const std::string& type, const std::string& label);
+  void node_stopped(const void* node);
+  int dock_attempts() const { return dock_attempts_; }
+
  private:
-  bool active(const std::string& type) const;
-  Eigen::VectorXd miscalibrated(const Eigen::VectorXd& target_rad) const;
+  // An occurrence of a fault: it acts now; `id` tells occurrences apart
+  // (impulses fire once each) and `began_s` is when this one began.
+  struct Occurrence {
+    long long id = 0;
+    double began_s = 0;
+  };
+  std::optional<Occurrence> occurrence(const Fault& f) const;
+  bool active(const Fault& f) const { return occurrence(f).has_value(); }
+  bool any_active(const std::string& type) const;
+  double encoder_bias(int joint) const;         // offset + drift, rad
+  void send_joints();                           // the last joint command, with the held joints held
+  void deliver(std::function<void()> command);  // now, or after the command latency
+  void record_readings();                       // for the sensor latency
+  double reading_delay_s(const Fault& f);
+
   world::Robot& inner_;
   const world::GroundTruth& truth_;
   const FaultPlan& plan_;
   int latch_commands_ = 0;
+  int dock_attempts_ = 0;
+  bool in_dock_ = false;
+  struct Running {
+    std::string type, label;
+    double since_s = 0;
+    long long spell = 0;
+  };
+  std::map<const void*, Running> running_;
+  long long spells_ = 0;
+  std::vector<double> drift_rad_;  // encoder_drift accumulated, per fault
+  std::map<int, double> held_at_;  // joint -> where it stopped (stalled or in a dead module)
+  std::set<int> dead_joints_;      // those of a dead module: their encoders keep saying it
+  std::optional<Eigen::VectorXd>
+      last_target_rad_;  // the skills' last joint command (inner's terms)
+  Eigen::VectorXd last_speed_rad_s_;
+  bool last_scalar_speed_ = true;             // command_joints (one speed) or command_joints_at
+  std::map<std::size_t, long long> fired_;    // impulse fault index -> last occurrence fired
+  std::optional<world::CameraFrame> frozen_;  // frozen_frame: the image it shows
+  // Latencies.
+  struct Pending {
+    double due_s;
+    std::function<void()> command;
+  };
+  std::deque<Pending> pending_;
+  struct Reading {
+    double available_s;
+    Eigen::VectorXd q;
+    double wheel;
+  };
+  std::deque<Reading> readings_;
+  std::deque<std::pair<double, world::CameraFrame>> frames_;  // available_s, frame
+  std::mt19937_64 latency_rng_;
+};
+
+// Tells a FaultyRobot which nodes run (for `during:` and dock attempts):
+// add it to the tree's trace sinks.
+class FaultNodeObserver final : public exec::TraceSink {
+ public:
+  explicit FaultNodeObserver(FaultyRobot& robot) : robot_(robot) {}
+  void on_event(const exec::TraceEvent& event) override;
+
+ private:
+  FaultyRobot& robot_;
 };
 
 }  // namespace dock6d::tools

@@ -46,6 +46,13 @@ void collect_types(const exec::Node& n, std::set<std::string>& out) {
   for (const auto& c : n.children()) collect_types(*c, out);
 }
 
+// What a fault's `during:` may name: the tree's node types and labels.
+void collect_types_and_labels(const exec::Node& n, std::set<std::string>& out) {
+  out.insert(n.type());
+  out.insert(n.label());
+  for (const auto& c : n.children()) collect_types_and_labels(*c, out);
+}
+
 }  // namespace
 
 skills::TargetModuleInfo target_info(const world::sim::TargetModuleOptions& t) {
@@ -305,12 +312,11 @@ struct MissionOutcome {
 class MissionLoop {
  public:
   MissionLoop(exec::Tree& tree, FaultyRobot& robot, world::sim::SimWorld& world,
-              const FaultPlan& faults, Evaluator& evaluator, RunOutputs& outputs,
-              const skills::SkillContext& context, double telemetry_period_s)
+              Evaluator& evaluator, RunOutputs& outputs, const skills::SkillContext& context,
+              double telemetry_period_s)
       : tree_(tree),
         robot_(robot),
         world_(world),
-        faults_(faults),
         evaluator_(evaluator),
         outputs_(outputs),
         context_(context),
@@ -346,7 +352,7 @@ class MissionLoop {
                       fmt::format("the mission did not finish within {} s", time_limit_s), ""};
         return out;
       }
-      faults_.apply(world_, robot_.now());
+      robot_.apply_to_world(world_);
       step_one_tick();
     }
   }
@@ -389,7 +395,6 @@ class MissionLoop {
   exec::Tree& tree_;
   FaultyRobot& robot_;
   world::sim::SimWorld& world_;
-  const FaultPlan& faults_;
   Evaluator& evaluator_;
   RunOutputs& outputs_;
   const skills::SkillContext& context_;
@@ -458,7 +463,22 @@ int run_robot_mission(const MissionRunOptions& o) {
     record.summary.tree_hash = tree_hash(tree.root());
 
     const std::unique_ptr<world::sim::SimWorld> world = build_world(in.world_options);
+    try {
+      std::set<std::string> node_names;
+      collect_types_and_labels(tree.root(), node_names);
+      check_fault_plan(in.faults, node_names, world->chain());
+    } catch (const std::exception& e) {
+      throw BadInput("invalid_faults", e.what());
+    }
     FaultyRobot robot(*world, *world, in.faults);
+    // The faults' node hook: which nodes run (`during:`) and dock attempts.
+    FaultNodeObserver fault_observer(robot);
+    tree.context().add_sink(&fault_observer);
+    struct RemoveSink {
+      exec::TreeContext& context;
+      exec::TraceSink* sink;
+      ~RemoveSink() { context.remove_sink(sink); }
+    } remove_fault_observer{tree.context(), &fault_observer};
     context.bind(robot, target_info(in.world_options.target_module));
     RobotClock clock(robot);
     tree.set_clock(&clock);
@@ -470,8 +490,7 @@ int run_robot_mission(const MissionRunOptions& o) {
 
     MissionOutcome outcome;
     try {
-      MissionLoop loop(tree, robot, *world, in.faults, evaluator, outputs, context,
-                       o.telemetry_period_s);
+      MissionLoop loop(tree, robot, *world, evaluator, outputs, context, o.telemetry_period_s);
       outcome = loop.run(std::min(in.scenario.time_limit_s, tree.max_time_s));
     } catch (const std::exception& e) {
       return record.error(e, world->now());

@@ -4,8 +4,10 @@
 // wheel speed, and commands the wheel.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "skills/control/fault_watch.hpp"
 #include "skills/control/wheel_control.hpp"
 #include "skills/nodes/all_nodes.hpp"
 #include "skills/nodes/robot_action.hpp"
@@ -32,6 +34,8 @@ class Center final : public RobotAction {
     control::JumpCentringOptions jump{.wheel = {}, .v_f_rad_s = 2.0};  // its wheel: the above
     control::PdCentringOptions pd;
     double timeout_s = 150;
+    control::CameraWatchOptions camera;
+    control::WheelWatchOptions wheel_watch;
   };
 
   // The node type: its parameters, with Options{} as their defaults, their
@@ -72,7 +76,22 @@ class Center final : public RobotAction {
             .param("pd_sign", member(&O::pd, &PdCentringOptions::sign),
                    "pd: +1 if more wheel speed moves the marker to +x")
             .param("timeout_s", &O::timeout_s, "fail with code not_centred after this long",
-                   above(0));
+                   above(0))
+            .param("camera_pause_s",
+                   member(&O::camera, &control::CameraWatchOptions::pause_after_s),
+                   "no camera frame this long: hold the wheel still (no frames is not the marker "
+                   "out of view)",
+                   above(0))
+            .param("camera_silent_s",
+                   member(&O::camera, &control::CameraWatchOptions::give_up_after_s),
+                   "no camera frame this long: fail with code camera_silent", above(0))
+            .param("wheel_lag_s", member(&O::wheel_watch, &control::WheelWatchOptions::lag_s),
+                   "the wheel's reading off its command by more than wheel_tolerance_rad_s this "
+                   "long: fail with code wheel_fault",
+                   above(0))
+            .param("wheel_tolerance_rad_s",
+                   member(&O::wheel_watch, &control::WheelWatchOptions::tolerance_rad_s),
+                   "how far the wheel's reading may be off its command", above(0));
     return d;
   }
 
@@ -115,27 +134,52 @@ class Center final : public RobotAction {
     jump_controller_ = control::JumpCentring(jump_);
     pd_controller_ = control::PdCentring(pd_);
     last_sequence_ = ctx_.perception().frame_sequence();
+    camera_ = control::CameraWatch(o_.camera);
+    wheel_watch_ = control::WheelWatch(o_.wheel_watch, ctx_.robot().rig().wheel_max_speed_rad_s);
+    held_rad_s_ = -1;  // nothing commanded yet
     return on_running();
   }
   Status on_running() override {
     const double dt = begin_tick();
     Perception& p = ctx_.perception();
+    world::Robot& robot = ctx_.robot();
+    const double now = robot.now();
     control::BlobReading reading;
-    if (p.frame_sequence() != last_sequence_) {
+    const bool fresh = p.frame_sequence() != last_sequence_;
+    camera_.step(now, fresh);
+    if (camera_.given_up())
+      return fail(control::kCameraSilent,
+                  fmt::format("no camera frame for {:.1f} s while centring (the wheel held at "
+                              "{:.1f} rad/s, {} jumps)",
+                              camera_.silent_for_s(), std::max(held_rad_s_, 0.0),
+                              jump_controller_.jumps()));
+    if (camera_.silent()) {
+      // No frames is not "the marker left the view": hold the wheel where it
+      // is (a constant speed does not turn the rig) and wait for frames; the
+      // controller resumes from the next one.
+      const double measured = robot.wheel_speed();
+      return command_wheel(held_rad_s_ < 0 ? measured : held_rad_s_, measured);
+    }
+    if (fresh) {
       last_sequence_ = p.frame_sequence();
       reading.fresh = true;
       reading.signed_error_px = signed_error(p);
       ctx_.last_blob_error_px = p.blob().error_px();
     }
-    world::Robot& robot = ctx_.robot();
-    const double now = robot.now();
     if (o_.mode == "pd") {
-      robot.command_wheel_speed(pd_controller_.step(now, dt, reading, robot.wheel_speed()));
+      const double measured = robot.wheel_speed();
+      if (const Status s = command_wheel(pd_controller_.step(now, dt, reading, measured), measured);
+          s != Status::kRunning)
+        return s;
       if (pd_controller_.state() == control::PdCentring::State::kCentred) return Status::kSuccess;
       if (pd_controller_.state() == control::PdCentring::State::kLost)
         return fail(codes::kTargetLost, "the marker left the view while centring (pd)");
     } else {
-      robot.command_wheel_speed(jump_controller_.step(now, dt, reading, robot.wheel_speed()));
+      const double measured = robot.wheel_speed();
+      if (const Status s =
+              command_wheel(jump_controller_.step(now, dt, reading, measured), measured);
+          s != Status::kRunning)
+        return s;
       if (jump_controller_.state() == control::JumpCentring::State::kCentred)
         return Status::kSuccess;
       if (jump_controller_.state() == control::JumpCentring::State::kLost)
@@ -151,7 +195,22 @@ class Center final : public RobotAction {
     return Status::kRunning;
   }
 
+  // Commands the wheel and watches that its reading (`measured`, this
+  // tick's) follows: FAILURE wheel_fault when it has not, for wheel_lag_s;
+  // else RUNNING.
+  Status command_wheel(double rad_s, double measured) {
+    world::Robot& robot = ctx_.robot();
+    robot.command_wheel_speed(rad_s);
+    held_rad_s_ = rad_s;
+    wheel_watch_.step(robot.now(), rad_s, measured);
+    if (wheel_watch_.faulty()) return fail(control::kWheelFault, wheel_watch_.why());
+    return Status::kRunning;
+  }
+
   const Options o_;
+  control::CameraWatch camera_;
+  control::WheelWatch wheel_watch_;
+  double held_rad_s_ = 0;
   control::JumpCentringOptions jump_;
   control::PdCentringOptions pd_;
   control::JumpCentring jump_controller_;

@@ -32,6 +32,7 @@ void SimWorld::Impl::step() {
   const double play = 0.5 * opt.noise.backlash_deg * kDeg;
   for (auto& j : joints) servo(j, dt, play);
   apply_push();
+  apply_rig_torque();
   any_end_contact = any_dock_contact = false;
   // A sleeping target is not collided with the static world: it still
   // rests where it was when it fell asleep.
@@ -65,6 +66,13 @@ void SimWorld::Impl::apply_push() {
   push_pending = false;
 }
 
+// A push_rig() torque acts about the pivot for one step.
+void SimWorld::Impl::apply_rig_torque() {
+  if (!rig_torque_pending) return;
+  dJointAddHingeTorque(pivot, rig_torque_nm);
+  rig_torque_pending = false;
+}
+
 // The position servo. Without gear play the link follows the ramped
 // setpoint at speed = gain * error. With play the servo's P loop turns the
 // motor shaft (the same law, on the motor side, where the encoder sits) and
@@ -82,7 +90,7 @@ void SimWorld::Impl::servo(ServoJoint& j, double dt, double play) {
     j.motor = q;
     dJointSetHingeParam(j.joint, dParamVel,
                         std::clamp(gain * wrap_pi(j.setpoint - q), -vmax, vmax));
-    dJointSetHingeParam(j.joint, dParamFMax, j.spec.max_torque_nm);
+    dJointSetHingeParam(j.joint, dParamFMax, j.torque_scale * j.spec.max_torque_nm);
     return;
   }
   const double motor_speed = std::clamp(gain * wrap_pi(j.setpoint - j.motor), -vmax, vmax);
@@ -91,12 +99,13 @@ void SimWorld::Impl::servo(ServoJoint& j, double dt, double play) {
   const double contact = play * (1 - kFlankTolerance);
   if (std::abs(gap) < contact) {
     dJointSetHingeParam(j.joint, dParamVel, 0.0);
-    dJointSetHingeParam(j.joint, dParamFMax, kBearingFriction * j.spec.max_torque_nm);
+    dJointSetHingeParam(j.joint, dParamFMax,
+                        kBearingFriction * j.torque_scale * j.spec.max_torque_nm);
     return;
   }
   const double overlap = gap - std::copysign(contact, gap);
   dJointSetHingeParam(j.joint, dParamVel, std::clamp(motor_speed + gain * overlap, -vmax, vmax));
-  dJointSetHingeParam(j.joint, dParamFMax, j.spec.max_torque_nm);
+  dJointSetHingeParam(j.joint, dParamFMax, j.torque_scale * j.spec.max_torque_nm);
 }
 
 // Pivot friction at an angle: the base value plus the valleys and the

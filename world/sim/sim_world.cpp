@@ -135,6 +135,16 @@ void SimWorld::push_target(const Eigen::Vector3d& force_n, const Eigen::Vector3d
   impl_->push_pending = true;
 }
 
+void SimWorld::push_rig(double torque_nm) {
+  impl_->rig_torque_nm = torque_nm;
+  impl_->rig_torque_pending = true;
+}
+
+void SimWorld::set_joint_torque_scale(int joint, double scale) {
+  if (joint < 0 || joint >= static_cast<int>(impl_->joints.size())) return;
+  impl_->joints[static_cast<std::size_t>(joint)].torque_scale = scale;
+}
+
 double SimWorld::pivot_static_friction_at(double rig_angle_rad) const {
   return impl_->friction_at(rig_angle_rad, impl_->opt.pivot.static_friction_nm);
 }

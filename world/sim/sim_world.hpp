@@ -79,6 +79,12 @@ class SimWorld final : public Robot, public GroundTruth {
   // Adds a force (N, table frame) at a point of the target (table frame)
   // for the next step only.
   void push_target(const Eigen::Vector3d& force_n, const Eigen::Vector3d& point_in_table);
+  // Adds a torque (N m) about the pivot axis (its + direction) for the next
+  // step only: torque * step_s is an angular impulse on the rig.
+  void push_rig(double torque_nm);
+  // The share of an arm joint's servo torque (1: all of it; 0: limp). A joint
+  // index outside the arm is ignored.
+  void set_joint_torque_scale(int joint, double scale);
   // Pivot friction at an angle (N m, static), including valleys and noise.
   double pivot_static_friction_at(double rig_angle_rad) const;
 

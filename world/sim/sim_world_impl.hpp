@@ -105,7 +105,8 @@ struct SimWorld::Impl {
     double setpoint = 0;  // ramped towards target
     double motor = 0;     // motor-side shaft angle (differs from the link's only with gear play)
     double target = 0;
-    double speed = 0;  // commanded ramp speed
+    double speed = 0;         // commanded ramp speed
+    double torque_scale = 1;  // the share of max_torque_nm the servo has (a limp joint: < 1)
   };
   struct PendingFrame {
     Scene scene;
@@ -187,6 +188,8 @@ struct SimWorld::Impl {
   std::mt19937_64 frame_rng;   // drops and exposure
   Vec3 push_force = Vec3::Zero(), push_point = Vec3::Zero();
   bool push_pending = false;
+  double rig_torque_nm = 0;  // push_rig(): about the pivot axis, for one step
+  bool rig_torque_pending = false;
 
   explicit Impl(const WorldOptions& o) : opt(o) {}
 
@@ -234,6 +237,7 @@ struct SimWorld::Impl {
   // --- stepping (sim_step.cpp) ---
   void step();
   void apply_push();
+  void apply_rig_torque();
   void servo(ServoJoint& j, double dt, double play);
   double friction_at(double angle, double base) const;
 

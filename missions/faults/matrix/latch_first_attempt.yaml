@@ -1,0 +1,3 @@
+# Recoverable: every latch command of the first dock attempt does nothing.
+faults:
+  - {type: latch_failure, attempts: 1}

@@ -1,0 +1,3 @@
+# Recoverable: the first latch command does nothing (today's count).
+faults:
+  - {type: latch_failure, count: 1}

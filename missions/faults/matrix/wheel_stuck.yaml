@@ -1,0 +1,4 @@
+# Safe stop: the wheel ignores commands for good from t = 1 s (search and
+# center fail with wheel_fault).
+faults:
+  - {type: wheel_stuck, start_s: 1}
