@@ -20,6 +20,12 @@ using world::io::Range;
 const std::vector<std::string> kTriggerKeys = {"start_s", "at_s", "duration_s", "repeat_every_s",
                                                "during"};
 
+// "a wheel_stuck fault", "an occlusion fault".
+std::string a_fault(const std::string& type) {
+  const bool vowel = !type.empty() && std::string("aeiou").find(type[0]) != std::string::npos;
+  return (vowel ? "an " : "a ") + type + " fault";
+}
+
 bool is_impulse(const std::string& type) {
   return type == "target_nudge" || type == "rig_disturbance";
 }
@@ -42,7 +48,7 @@ Fault read_fault(const YAML::Node& item, const std::string& path, const std::str
                 fmt::format("unknown fault type '{}' (expected {}{})", f.type,
                             world::io::one_of(kinds), world::io::did_you_mean_hint(f.type, kinds)));
   }
-  MapReader r(item, path, name, "a " + f.type + " fault");
+  MapReader r(item, path, name, a_fault(f.type));
   r.allow("type");
   // `at_s` is `start_s` by another name; of the two, the later in the file counts.
   r.allow("start_s");
@@ -162,14 +168,14 @@ void check_fault_plan(const FaultPlan& plan, const std::set<std::string>& node_n
     };
     if (!f.during.empty() && !node_names.count(f.during))
       fail(
-          fmt::format("a {} fault is during '{}', which is no node of the mission (expected a "
-                      "node type or label of its tree{})",
-                      f.type, f.during, world::io::did_you_mean_hint(f.during, names)));
+          fmt::format("{} is during '{}', which is no node of the mission (expected a node "
+                      "type or label of its tree{})",
+                      a_fault(f.type), f.during, world::io::did_you_mean_hint(f.during, names)));
     const bool joint_kind = f.type == "encoder_offset" || f.type == "encoder_drift" ||
                             f.type == "joint_stall" || f.type == "joint_limp";
     if (joint_kind && f.joint >= chain.dof())
-      fail(fmt::format("a {} fault on joint {}, but the arm has {} joints (expected 0 to {})",
-                       f.type, f.joint, chain.dof(), chain.dof() - 1));
+      fail(fmt::format("{} on joint {}, but the arm has {} joints (expected 0 to {})",
+                       a_fault(f.type), f.joint, chain.dof(), chain.dof() - 1));
     const int modules = static_cast<int>(chain.modules.size());
     if (f.type == "module_dead" && f.module >= modules)
       fail(
@@ -307,8 +313,11 @@ void FaultyRobot::record_readings() {
       readings_.clear();
       return;
     }
-    readings_.push_back(
-        {inner_.now() + reading_delay_s(f), inner_.joint_positions(), inner_.wheel_speed()});
+    const Eigen::VectorXd q = inner_.joint_positions();
+    const double wheel = inner_.wheel_speed();
+    // At the fault's start the reading of now stands until the late ones come.
+    if (readings_.empty()) readings_.push_back({inner_.now(), q, wheel});
+    readings_.push_back({inner_.now() + reading_delay_s(f), q, wheel});
     // Keep one reading that is already available, and those still to come.
     while (readings_.size() > 1 && readings_[1].available_s <= inner_.now()) readings_.pop_front();
     return;
