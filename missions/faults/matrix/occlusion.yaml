@@ -1,4 +1,4 @@
-# Recoverable: the left half of the image covered for 3 s while the arm moves
-# out to the dock.
+# Recoverable: the middle of the image (where centring brings the marker)
+# covered for 3 s from 2 s into the first centring.
 faults:
-  - {type: occlusion, during: execute, duration_s: 3, rect_px: [0, 0, 320, 480], grey: 0}
+  - {type: occlusion, during: center, start_s: 2, duration_s: 3, rect_px: [160, 120, 320, 240]}

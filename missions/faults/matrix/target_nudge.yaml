@@ -1,3 +1,4 @@
-# Recoverable: a 0.02 N s nudge on the target when the dock approach starts.
+# Recoverable: a 0.1 N s nudge on the target (a few millimetres) 1 s into
+# the execution of the dock path.
 faults:
-  - {type: target_nudge, during: dock, impulse_n_s: [0.02, 0, 0]}
+  - {type: target_nudge, during: execute, start_s: 1, impulse_n_s: [0.1, 0, 0]}
