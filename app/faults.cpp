@@ -110,6 +110,12 @@ Fault read_fault(const YAML::Node& item, const std::string& path, const std::str
 
 }  // namespace
 
+std::string node_name(const std::string& label) {
+  const auto open = label.rfind('[');
+  if (open == std::string::npos || label.empty() || label.back() != ']') return label;
+  return label.substr(0, open);
+}
+
 const std::map<std::string, std::vector<std::string>>& fault_kinds() {
   static const std::map<std::string, std::vector<std::string>> kinds = {
       {"camera_blackout", {}},
@@ -169,7 +175,7 @@ void check_fault_plan(const FaultPlan& plan, const std::set<std::string>& node_n
     if (!f.during.empty() && !node_names.count(f.during))
       fail(
           fmt::format("{} is during '{}', which is no node of the mission (expected a node "
-                      "type or label of its tree{})",
+                      "type, name or label of its tree{})",
                       a_fault(f.type), f.during, world::io::did_you_mean_hint(f.during, names)));
     const bool joint_kind = f.type == "encoder_offset" || f.type == "encoder_drift" ||
                             f.type == "joint_stall" || f.type == "joint_limp";
@@ -205,7 +211,8 @@ std::optional<FaultyRobot::Occurrence> FaultyRobot::occurrence(const Fault& f) c
   if (!f.during.empty()) {
     const Running* match = nullptr;
     for (const auto& [node, r] : running_)
-      if ((r.type == f.during || r.label == f.during) && (!match || r.since_s > match->since_s))
+      if ((r.type == f.during || r.label == f.during || r.name == f.during) &&
+          (!match || r.since_s > match->since_s))
         match = &r;
     if (!match) return std::nullopt;
     origin = match->since_s;
@@ -487,7 +494,7 @@ void FaultyRobot::apply_to_world(world::sim::SimWorld& world) {
 
 void FaultyRobot::node_started(const void* node, const std::string& type,
                                const std::string& label) {
-  running_[node] = Running{type, label, inner_.now(), ++spells_};
+  running_[node] = Running{type, label, node_name(label), inner_.now(), ++spells_};
   if (type == "dock") {
     ++dock_attempts_;
     in_dock_ = true;

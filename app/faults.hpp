@@ -15,7 +15,7 @@
 //
 // When a fault acts (its trigger): from start_s for duration_s (absent: for
 // good), every repeat_every_s again; with `during: NODE` the same times are
-// counted from each moment a node of that type (or label) starts running,
+// counted from each moment a node of that type (or name, or label) starts running,
 // and the fault ends when the node stops. The node observer is a trace sink
 // (FaultNodeObserver) the mission run adds to the tree.
 //
@@ -77,6 +77,10 @@ struct Fault {
   std::string file;
   int line = 0, column = 0;
 };
+
+// A node's name in its label: "approach" of "approach[3]" (the loader adds
+// the index to the `name:` or, without one, to the type).
+std::string node_name(const std::string& label);
 
 // The kinds, each with the keys it takes besides `type` and the trigger keys.
 const std::map<std::string, std::vector<std::string>>& fault_kinds();
@@ -154,7 +158,7 @@ class FaultyRobot final : public world::Robot {
   int dock_attempts_ = 0;
   bool in_dock_ = false;
   struct Running {
-    std::string type, label;
+    std::string type, label, name;
     double since_s = 0;
     long long spell = 0;
   };

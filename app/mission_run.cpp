@@ -46,10 +46,11 @@ void collect_types(const exec::Node& n, std::set<std::string>& out) {
   for (const auto& c : n.children()) collect_types(*c, out);
 }
 
-// What a fault's `during:` may name: the tree's node types and labels.
+// What a fault's `during:` may name: the tree's node types, names and labels.
 void collect_types_and_labels(const exec::Node& n, std::set<std::string>& out) {
   out.insert(n.type());
   out.insert(n.label());
+  out.insert(node_name(n.label()));
   for (const auto& c : n.children()) collect_types_and_labels(*c, out);
 }
 

@@ -132,7 +132,7 @@ TEST(FaultPlan, DuringMustNameANodeOfTheMissionAndJointsTheArmsOwn) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()),
               "f.yaml:2:5: a frozen_frame fault is during 'exectue', which is no node of the "
-              "mission (expected a node type or label of its tree; did you mean 'execute'?)");
+              "mission (expected a node type, name or label of its tree; did you mean 'execute'?)");
   }
   EXPECT_NO_THROW(check_fault_plan(good, {"execute"}, inner.chain()));
   EXPECT_THROW(check_fault_plan(plan("  - {type: joint_stall, joint: 6}\n"), {}, inner.chain()),
@@ -397,6 +397,19 @@ TEST(FaultTriggers, DuringANodeCountsFromItsStartAndEndsWithIt) {
   r.node_started(&node, "execute", "execute[4]");  // again, from its new start
   inner.t = 10.7;
   EXPECT_FALSE(r.camera_frame().has_value());
+}
+
+TEST(FaultTriggers, DuringMatchesANodesNameAsWellAsItsType) {
+  EXPECT_EQ(node_name("approach[3]"), "approach");
+  EXPECT_EQ(node_name("dock"), "dock");
+  const FaultPlan p = plan("  - {type: camera_blackout, during: approach}\n");
+  FakeRobot inner;
+  FaultyRobot r(inner, inner, p);
+  int node = 0;
+  r.node_started(&node, "execute", "approach[3]");
+  EXPECT_FALSE(r.camera_frame().has_value());
+  r.node_stopped(&node);
+  EXPECT_TRUE(r.camera_frame().has_value());
 }
 
 TEST(FaultTriggers, RepeatEverySecondsActsAgainAndAgain) {
