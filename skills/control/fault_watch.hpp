@@ -48,9 +48,11 @@ class CameraWatch {
 struct WheelWatchOptions {
   // The reading must come within this of the command...
   double tolerance_rad_s = 2.0;
-  // ... within this long: the motor at its torque limit makes a full 0-30
-  // rad/s jump in about 0.15 s.
-  double lag_s = 1.0;
+  // ... within this long. The motor at its torque limit makes a full 0-30
+  // rad/s jump in about 0.15 s; 2 s is also longer than the hardware file's
+  // module timeout (1.5 s), so a bus that went silent is named module_dead
+  // there before its stale wheel reading is taken for a wheel fault.
+  double lag_s = 2.0;
 };
 
 class WheelWatch {

@@ -1,3 +1,4 @@
-# Joint 1 loses its torque for good at t = 40 s (the arm sags).
+# Joint 0 (the first pitch joint, which carries the whole arm) loses its
+# torque for good at t = 40 s.
 faults:
-  - {type: joint_limp, joint: 1, start_s: 40, torque_fraction: 0}
+  - {type: joint_limp, joint: 0, start_s: 40, torque_fraction: 0}
