@@ -44,6 +44,20 @@ void read_target(const YAML::Node& v, const std::string& file, ErrorList& errors
   for (const auto& e : r.unknown_keys()) errors.add(e);
 }
 
+void read_jitter(const YAML::Node& v, const std::string& file, ErrorList& errors,
+                 PlacementJitter* j) {
+  if (!v.IsMap())
+    world::io::fail(file, v,
+                    "'jitter' must be a mapping (expected e.g. {position_m: 0.008, yaw_deg: 4, "
+                    "rig_start_deg: 1.5})");
+  MapReader r(v, file, "jitter");
+  // Upper bounds keep a draw a variation of the row, not another row.
+  errors.attempt([&] { r.get("position_m", j->position_m, Range::in(0, 0.1)); });
+  errors.attempt([&] { r.get("yaw_deg", j->yaw_deg, Range::in(0, 90)); });
+  errors.attempt([&] { r.get("rig_start_deg", j->rig_start_deg, Range::in(0, 90)); });
+  for (const auto& e : r.unknown_keys()) errors.add(e);
+}
+
 void read_noise(const YAML::Node& n, const std::string& file, ErrorList& errors, NoiseSpec* out) {
   if (n.IsScalar()) {
     out->profile = n.Scalar();
@@ -158,6 +172,9 @@ void read_fields(const YAML::Node& m, const std::string& file, ErrorList& errors
     s->random_rig_offset_min_deg = range[0];
     s->random_rig_offset_max_deg = range[1];
   });
+  read([&] {
+    if (const YAML::Node v = r.node("jitter")) read_jitter(v, file, errors, &s->jitter);
+  });
   for (const auto& e : r.unknown_keys()) errors.add(e);
 }
 
@@ -174,6 +191,28 @@ std::string default_setting(const Scenario& s) {
 // Uniform double in [0, 1) from the top 53 bits: the same on every platform
 // (std::uniform_real_distribution is not specified bit for bit).
 double unit_draw(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// Uniform in [-half_width, half_width).
+double symmetric_draw(std::mt19937_64& rng, double half_width) {
+  return (2.0 * unit_draw(rng) - 1.0) * half_width;
+}
+
+// Moves the resolved placement by the row's jitter. Its own stream (the seed
+// mixed with a constant other than the C-4 draw's), drawn in a fixed order
+// and always all four numbers, so that changing one magnitude leaves the
+// other draws of a seed where they were.
+void apply_jitter(const PlacementJitter& j, std::uint64_t seed, ResolvedScenario* r) {
+  if (!j.any()) return;
+  std::mt19937_64 rng(seed ^ 0xD1B54A32D192ED03ULL);
+  const double dx = symmetric_draw(rng, j.position_m);
+  const double dy = symmetric_draw(rng, j.position_m);
+  const double dyaw = symmetric_draw(rng, j.yaw_deg);
+  const double drig = symmetric_draw(rng, j.rig_start_deg);
+  r->target.position_m.x() += dx;
+  r->target.position_m.y() += dy;
+  r->target.rpy_deg.z() += dyaw;
+  r->rig_start_deg += drig;
+}
 
 }  // namespace
 
@@ -320,7 +359,10 @@ ResolvedScenario resolve_scenario(const ScenarioFile& file, const Scenario& scen
   r.wedge_footprint_m = scenario.wedge_footprint_m;
   r.rig_start_deg = scenario.rig_start_deg;
   r.arm_start_deg = scenario.arm_start_deg;
-  if (scenario.random_from.empty()) return r;
+  if (scenario.random_from.empty()) {
+    apply_jitter(scenario.jitter, seed, &r);
+    return r;
+  }
 
   // A stream of its own (seed mixed with a constant) so that the world's
   // noise, seeded with the same number, draws independently of the placement.
@@ -348,6 +390,7 @@ ResolvedScenario resolve_scenario(const ScenarioFile& file, const Scenario& scen
                                         std::sin(turn) * p.x() + std::cos(turn) * p.y(), p.z());
   r.target.rpy_deg = src->target.rpy_deg;
   r.target.rpy_deg.z() += turn * 180.0 / kPi;
+  apply_jitter(scenario.jitter, seed, &r);
   return r;
 }
 

@@ -22,6 +22,11 @@
 //       category: C-4
 //       random_from: [C-1 near, C-3 back]   # a placement drawn per seed from these rows,
 //       random_rig_offset_deg: [40, 320]    # moved around the circle by this much
+//       jitter: {position_m: 0.008, yaw_deg: 4, rig_start_deg: 1.5}
+//         # per seed: the target moved uniformly within +-position_m in table x
+//         # and y, turned within +-yaw_deg about the vertical (a wedge with it),
+//         # the rig started within +-rig_start_deg of rig_start_deg (default:
+//         # no jitter, the placement as written)
 //
 // A `defaults:` mapping at the top level gives values for keys a scenario
 // leaves out. Every problem in a file is reported, each as
@@ -57,6 +62,14 @@ struct NoiseSpec {
   std::map<std::string, double> terms;  // overrides of the profile's terms
 };
 
+// Placement variation: half-widths of uniform draws made per seed (zero: none).
+struct PlacementJitter {
+  double position_m = 0.0;     // target x and y, each within +-position_m
+  double yaw_deg = 0.0;        // target (and wedge) turn about the vertical
+  double rig_start_deg = 0.0;  // rig start angle
+  bool any() const { return position_m > 0 || yaw_deg > 0 || rig_start_deg > 0; }
+};
+
 struct Scenario {
   std::string name;
   std::string category;
@@ -77,6 +90,7 @@ struct Scenario {
   std::vector<std::string> random_from;
   double random_rig_offset_min_deg = 40.0;
   double random_rig_offset_max_deg = 320.0;
+  PlacementJitter jitter;
 
   std::string file;  // where it came from, for messages
   int line = 0;
@@ -122,8 +136,10 @@ Scenario select_scenario(const ScenarioFile& file, const std::string& name);
 
 // Makes a scenario concrete for `seed`: for a random row (random_from), the
 // placement of one of the named rows, rotated about the pivot (the table's z
-// axis) by a seeded offset so that the rig has to search the circle for it.
-// Deterministic for (file, scenario, seed).
+// axis) by a seeded offset so that the rig has to search the circle for it;
+// then, for a row with `jitter`, the target and the rig start moved by draws
+// from a stream of their own (a row without jitter resolves exactly as it
+// did before the key existed). Deterministic for (file, scenario, seed).
 ResolvedScenario resolve_scenario(const ScenarioFile& file, const Scenario& scenario,
                                   std::uint64_t seed);
 

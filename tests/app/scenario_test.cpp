@@ -124,7 +124,7 @@ TEST(ScenarioFile, ErrorsCarryFileLineColumn) {
       error_of("scenarios:\n  - name: a\n    category: C-1\n    rig_strat_deg: 3\n"),
       "s.yaml:4:5: unknown key 'rig_strat_deg' in a scenario (expected one of: name, category, "
       "setting, target, on_wedge, wedge_angle_deg, wedge_footprint_m, rig_start_deg, "
-      "arm_start_deg, noise, runs, seed, time_limit_s, random_from, random_rig_offset_deg; "
+      "arm_start_deg, noise, runs, seed, time_limit_s, random_from, random_rig_offset_deg, jitter; "
       "did you mean 'rig_start_deg'?)");
   EXPECT_EQ(error_of("scenarios:\n  - name: a\n    category: C-3\n    wedge_angle_deg: 60\n"),
             "s.yaml:4:22: 'wedge_angle_deg' is 60 deg (expected a number in [0, 60) (deg))");
@@ -265,6 +265,155 @@ TEST(Table1File, HasThePapersNineRows) {
   // A C-4 draw takes the search pose of the row it was drawn from.
   const ResolvedScenario a = resolve_scenario(f, f.scenarios[8], 9001);
   EXPECT_EQ(a.arm_start_deg, f.find(a.drawn_from)->arm_start_deg);
+}
+
+}  // namespace
+}  // namespace dock6d::tools
+
+namespace dock6d::tools {
+namespace {
+
+const char* kJittered = R"(defaults:
+  jitter: {position_m: 0.02, yaw_deg: 6, rig_start_deg: 2}
+scenarios:
+  - name: C-1 near
+    category: C-1
+    target: {position_m: [0.50, 0.00, 0.0], rpy_deg: [0, 0, 90]}
+    rig_start_deg: 3.0
+    seed: 1
+  - name: C-3 right
+    category: C-3
+    target: {position_m: [0.50, 0.071, 0.0], rpy_deg: [0, 0, 90]}
+    on_wedge: true
+    jitter: {yaw_deg: 3}
+    seed: 7
+  - name: C-4
+    category: C-4
+    random_from: [C-1 near, C-3 right]
+    seed: 100
+)";
+
+TEST(ScenarioJitter, ReadsHalfWidthsFromRowOrDefaults) {
+  const ScenarioFile f = parse_scenario_text(kJittered, "s.yaml");
+  EXPECT_DOUBLE_EQ(f.scenarios[0].jitter.position_m, 0.02);
+  EXPECT_DOUBLE_EQ(f.scenarios[0].jitter.yaw_deg, 6.0);
+  EXPECT_DOUBLE_EQ(f.scenarios[0].jitter.rig_start_deg, 2.0);
+  // A row's own mapping replaces the defaults' (keys it leaves out keep theirs).
+  EXPECT_DOUBLE_EQ(f.scenarios[1].jitter.yaw_deg, 3.0);
+  EXPECT_DOUBLE_EQ(f.scenarios[1].jitter.position_m, 0.02);
+  EXPECT_TRUE(f.scenarios[2].jitter.any());
+  EXPECT_FALSE(parse_scenario_text(kTwoRows, "s.yaml").scenarios[0].jitter.any());
+}
+
+TEST(ScenarioJitter, BadValuesNameTheKeyAndPlace) {
+  const std::string head = "scenarios:\n  - name: a\n    category: C-1\n";
+  const std::string neg = error_of(head + "    jitter: {position_m: -0.01}\n");
+  EXPECT_NE(neg.find("s.yaml:4:"), std::string::npos) << neg;
+  EXPECT_NE(neg.find("position_m"), std::string::npos) << neg;
+  const std::string unknown = error_of(head + "    jitter: {pos_m: 0.01}\n");
+  EXPECT_NE(unknown.find("s.yaml:4:"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("pos_m"), std::string::npos) << unknown;
+  const std::string scalar = error_of(head + "    jitter: 0.01\n");
+  EXPECT_NE(scalar.find("s.yaml:4:13: 'jitter' must be a mapping"), std::string::npos) << scalar;
+  const std::string huge = error_of(head + "    jitter: {yaw_deg: 120}\n");
+  EXPECT_NE(huge.find("yaw_deg"), std::string::npos) << huge;
+}
+
+TEST(ScenarioJitter, DrawsWithinBoundsPerSeedAndRepeatsForASeed) {
+  const ScenarioFile f = parse_scenario_text(kJittered, "s.yaml");
+  const Scenario& s = f.scenarios[0];
+  double max_dx = 0, max_dyaw = 0, max_drig = 0;
+  int moved = 0;
+  for (std::uint64_t seed = 20001; seed < 20201; ++seed) {
+    const ResolvedScenario r = resolve_scenario(f, s, seed);
+    EXPECT_EQ(r.seed, seed);  // the world's noise seed is untouched
+    const Eigen::Vector3d d = r.target.position_m - s.target.position_m;
+    EXPECT_LE(std::abs(d.x()), 0.02);
+    EXPECT_LE(std::abs(d.y()), 0.02);
+    EXPECT_DOUBLE_EQ(d.z(), 0.0);
+    EXPECT_DOUBLE_EQ(r.target.rpy_deg.x(), 0.0);
+    EXPECT_DOUBLE_EQ(r.target.rpy_deg.y(), 0.0);
+    const double dyaw = r.target.rpy_deg.z() - 90.0;
+    const double drig = r.rig_start_deg - 3.0;
+    EXPECT_LE(std::abs(dyaw), 6.0);
+    EXPECT_LE(std::abs(drig), 2.0);
+    max_dx = std::max(max_dx, std::abs(d.x()));
+    max_dyaw = std::max(max_dyaw, std::abs(dyaw));
+    max_drig = std::max(max_drig, std::abs(drig));
+    if (d.head<2>().norm() > 1e-4) ++moved;
+    const ResolvedScenario again = resolve_scenario(f, s, seed);
+    EXPECT_EQ(again.target.position_m, r.target.position_m);
+    EXPECT_EQ(again.target.rpy_deg, r.target.rpy_deg);
+    EXPECT_EQ(again.rig_start_deg, r.rig_start_deg);
+  }
+  // The draws fill their ranges: a Monte Carlo over placements, not a replay.
+  EXPECT_GT(max_dx, 0.018);
+  EXPECT_GT(max_dyaw, 5.4);
+  EXPECT_GT(max_drig, 1.8);
+  EXPECT_GT(moved, 195);
+  // Seeds next to each other give unrelated placements.
+  EXPECT_NE(resolve_scenario(f, s, 20001).target.position_m,
+            resolve_scenario(f, s, 20002).target.position_m);
+}
+
+TEST(ScenarioJitter, OnlyTheNamedTermsMove) {
+  const ScenarioFile f = parse_scenario_text(kJittered, "s.yaml");
+  const ScenarioFile only_yaw = parse_scenario_text(R"(scenarios:
+  - name: C-3 right
+    category: C-3
+    target: {position_m: [0.50, 0.071, 0.0], rpy_deg: [0, 0, 90]}
+    on_wedge: true
+    jitter: {yaw_deg: 3}
+    seed: 7
+)",
+                                                    "s.yaml");
+  const ResolvedScenario r = resolve_scenario(only_yaw, only_yaw.scenarios[0], 20005);
+  EXPECT_EQ(r.target.position_m, only_yaw.scenarios[0].target.position_m);
+  EXPECT_EQ(r.rig_start_deg, only_yaw.scenarios[0].rig_start_deg);
+  EXPECT_NE(r.target.rpy_deg.z(), 90.0);
+  EXPECT_TRUE(r.on_wedge);  // the wedge turns with the target (same yaw)
+  // The yaw draw is the same whatever the other magnitudes: draws are made in
+  // a fixed order from one stream, scaled by their own half-width.
+  const ResolvedScenario all = resolve_scenario(f, f.scenarios[1], 20005);
+  EXPECT_DOUBLE_EQ(all.target.rpy_deg.z(), r.target.rpy_deg.z());
+}
+
+TEST(ScenarioJitter, WithoutJitterAPlacementIsExactlyAsWritten) {
+  // A row without the key resolves to the numbers written, bit for bit, for
+  // every seed: batches of existing scenario files replay as before.
+  const ScenarioFile f = parse_scenario_text(kTwoRows, "s.yaml");
+  for (std::uint64_t seed = 1; seed < 50; ++seed) {
+    const ResolvedScenario r = resolve_scenario(f, f.scenarios[0], seed);
+    EXPECT_EQ(r.target.position_m, f.scenarios[0].target.position_m);
+    EXPECT_EQ(r.target.rpy_deg, f.scenarios[0].target.rpy_deg);
+    EXPECT_EQ(r.rig_start_deg, f.scenarios[0].rig_start_deg);
+  }
+  // A C-4 row without jitter draws the same source rows and offsets as one
+  // with jitter (the jitter has its own stream); the jitter only adds on top.
+  const char* plain = R"(scenarios:
+  - name: C-1 near
+    category: C-1
+    target: {position_m: [0.50, 0.00, 0.0], rpy_deg: [0, 0, 90]}
+    rig_start_deg: 3.0
+  - name: C-3 right
+    category: C-3
+    target: {position_m: [0.50, 0.071, 0.0], rpy_deg: [0, 0, 90]}
+    on_wedge: true
+  - name: C-4
+    category: C-4
+    random_from: [C-1 near, C-3 right]
+)";
+  const ScenarioFile p = parse_scenario_text(plain, "s.yaml");
+  const ScenarioFile j = parse_scenario_text(kJittered, "s.yaml");
+  for (std::uint64_t seed = 100; seed < 120; ++seed) {
+    const ResolvedScenario a = resolve_scenario(p, p.scenarios[2], seed);
+    const ResolvedScenario b = resolve_scenario(j, j.scenarios[2], seed);
+    EXPECT_EQ(a.drawn_from, b.drawn_from);
+    EXPECT_LE((a.target.position_m - b.target.position_m).head<2>().cwiseAbs().maxCoeff(),
+              0.02 + 1e-12);
+    EXPECT_LE(std::abs(a.target.rpy_deg.z() - b.target.rpy_deg.z()), 6.0 + 1e-9);
+    EXPECT_LE(std::abs(a.rig_start_deg - b.rig_start_deg), 2.0 + 1e-12);
+  }
 }
 
 }  // namespace
