@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "skills/docking/dock_path.hpp"
+#include "skills/docking/reach_path.hpp"
 #include "skills/nodes/all_nodes.hpp"
 #include "skills/nodes/robot_action.hpp"
 #include "skills/plan/ik_solver.hpp"
@@ -81,36 +83,25 @@ class Aggregate final : public ArmAction {
                   fmt::format("aggregated: {} -> {} DOF", before.dof(), after.dof()));
     if (!o_.move) return Status::kSuccess;
     const ChainKinematics& kin = kin_.get(after);
-    auto tracker = plan::make_ik_solver("fast", kin);
+    auto solver = plan::make_ik_solver("fast", kin);
     const Eigen::VectorXd q = robot.joint_positions();
-    const plan::IkResult goal = tracker->solve(reach_, q);
-    if (goal.position_error_m > 0.002 || goal.rotation_error_rad > 2 * M_PI / 180)
-      return fail(codes::kIkUnreachable,
-                  fmt::format("the {}-DOF arm cannot reach the pose either ({:.1f} mm off)",
-                              after.dof(), goal.position_error_m * 1000));
+    // Planned with the longer chain: the carried module's weight on the
+    // joints, its boxes clear of the floor and the bar. A reach it cannot
+    // make from here is refused now, not found as a stall on the way.
+    docking::ReachPathOptions ro;
+    ro.speed_rad_s = o_.speed_rad_s;
+    const std::optional<docking::ReachPath> path =
+        docking::plan_reach_path(kin, after, *solver, reach_, q, ro, &why);
+    if (!path) return fail(codes::kIkUnreachable, why);
     context().log("info", *this,
                   fmt::format("new reach: the {}-DOF arm gets within {:.1f} mm of {}, the {}-DOF "
-                              "arm within {:.1f} mm",
-                              after.dof(), goal.position_error_m * 1000, format_pose(reach_),
-                              before.dof(), before_error * 1000));
+                              "arm within {:.1f} mm (gravity load {:.0f} % of a joint's limit)",
+                              after.dof(), path->position_error_m * 1000, format_pose(reach_),
+                              before.dof(), before_error * 1000, path->worst_torque_ratio * 100));
     blackboard().set<double>("reach_error_before_m", before_error);
-    blackboard().set<double>("reach_error_after_m", goal.position_error_m);
-    std::vector<Eigen::VectorXd> waypoints;
-    Eigen::VectorXd qq = q;
-    const Pose from = kin.end_dock(q);
-    const int steps = std::max(
-        4, static_cast<int>(std::ceil((from.translation() - reach_.translation()).norm() / 0.01)));
-    auto follow = docking::make_tracking_solver(kin);
-    if (!docking::cartesian_segment(*follow, from, reach_, steps, qq, waypoints, 0.01,
-                                    5 * M_PI / 180, 0.6, &why)) {
-      // Fall back on a joint-space move to the goal.
-      waypoints.clear();
-      const int n =
-          std::max(4, static_cast<int>(std::ceil((goal.q - q).cwiseAbs().maxCoeff() / 0.05)));
-      for (int i = 1; i <= n; ++i)
-        waypoints.push_back(q + (goal.q - q) * (static_cast<double>(i) / n));
-    }
-    follower_.start(std::move(waypoints), {.speed_rad_s = o_.speed_rad_s}, robot.now());
+    blackboard().set<double>("reach_error_after_m", path->position_error_m);
+    std::vector<Eigen::VectorXd> waypoints = path->waypoints;
+    follower_.start(std::move(waypoints), {.speed_rad_s = path->speed_rad_s}, robot.now());
     return Status::kRunning;
   }
   Status on_running() override {
@@ -119,8 +110,8 @@ class Aggregate final : public ArmAction {
     if (!robot.dock_status().latched)
       return fail(codes::kLiftFailed, "the module came off while reaching");
     return follow([this] {
-      return fmt::format("the longer arm stalled on its way ({:.3f} rad off)",
-                         follower_.error_rad());
+      return fmt::format("the longer arm stalled on its way ({:.3f} rad off, joint {})",
+                         follower_.error_rad(), follower_.worst_joint());
     });
   }
 

@@ -1,0 +1,189 @@
+// The aggregated arm's reach planner; see reach_path.hpp.
+#include "skills/docking/reach_path.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace dock6d::skills::docking {
+namespace {
+
+using world::kinematics::ChainKinematics;
+using world::kinematics::FrameRef;
+using Pose = Eigen::Isometry3d;
+
+// Uniform in [0, 1) from the top 53 bits (the same on every platform).
+double unit_draw(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+std::vector<Eigen::VectorXd> joint_line(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                                        double step_rad) {
+  const int n = std::max(2, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / step_rad)));
+  std::vector<Eigen::VectorXd> out;
+  out.reserve(static_cast<std::size_t>(n));
+  for (int i = 1; i < n; ++i) out.push_back(a + (b - a) * (static_cast<double>(i) / n));
+  out.push_back(b);
+  return out;
+}
+
+}  // namespace
+
+Eigen::VectorXd gravity_torques(const ChainKinematics& kin, const world::model::Chain& chain,
+                                const Eigen::VectorXd& q, double g_m_s2) {
+  const int n = kin.dof();
+  // Every link's mass and centre of mass (arm-base frame), and the joint it
+  // moves with (links move with every joint up to theirs).
+  std::vector<double> mass;
+  std::vector<Eigen::Vector3d> com;
+  std::vector<int> on_joint;
+  for (int m = 0; m < static_cast<int>(chain.modules.size()); ++m) {
+    const auto& links = chain.modules[static_cast<std::size_t>(m)].links;
+    for (int l = 0; l < static_cast<int>(links.size()); ++l) {
+      const auto& link = links[static_cast<std::size_t>(l)];
+      if (link.mass_kg <= 0) continue;
+      const FrameRef ref = kin.link_ref(m, l);
+      mass.push_back(link.mass_kg);
+      com.push_back(kin.frame(q, ref) * link.com);
+      on_joint.push_back(ref.joint);
+    }
+  }
+  const Eigen::Vector3d g(0, 0, -g_m_s2);
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
+  for (int k = 0; k < n; ++k) {
+    // The canonical frame of joint k (turns about its z), not joint_ref's
+    // model frame (whose axis is the JointSpec's).
+    const Pose jf = kin.frame(q, FrameRef{k, Pose::Identity()});
+    const Eigen::Vector3d axis = jf.linear().col(2);
+    Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < mass.size(); ++i)
+      if (on_joint[i] >= k) moment += (com[i] - jf.translation()).cross(mass[i] * g);
+    tau[k] = axis.dot(moment);
+  }
+  return tau;
+}
+
+double gravity_torque_ratio(const ChainKinematics& kin, const world::model::Chain& chain,
+                            const Eigen::VectorXd& q) {
+  const Eigen::VectorXd tau = gravity_torques(kin, chain, q);
+  double worst = 0;
+  int k = 0;
+  for (const auto& m : chain.modules)
+    for (const auto& j : m.joints) {
+      worst = std::max(worst, std::abs(tau[k]) / j.max_torque_nm);
+      ++k;
+    }
+  return worst;
+}
+
+Eigen::Vector2d box_z_range(const ChainKinematics& kin, const world::model::Chain& chain,
+                            const Eigen::VectorXd& q, int first_module) {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  for (int m = std::max(0, first_module); m < static_cast<int>(chain.modules.size()); ++m) {
+    const auto& links = chain.modules[static_cast<std::size_t>(m)].links;
+    for (int l = 0; l < static_cast<int>(links.size()); ++l) {
+      const auto& link = links[static_cast<std::size_t>(l)];
+      if (link.box_size_m.isZero()) continue;
+      const Pose box = kin.frame(q, kin.link_ref(m, l)) * link.box_center;
+      const double half = box.linear().row(2).cwiseAbs().dot(link.box_size_m / 2);
+      lo = std::min(lo, box.translation().z() - half);
+      hi = std::max(hi, box.translation().z() + half);
+    }
+  }
+  return {lo, hi};
+}
+
+std::optional<ReachPath> plan_reach_path(const ChainKinematics& kin,
+                                         const world::model::Chain& chain, plan::IkSolver& solver,
+                                         const Pose& reach, const Eigen::VectorXd& q_now,
+                                         const ReachPathOptions& o, std::string* why_not) {
+  const auto say = [&](const std::string& s) {
+    if (why_not) *why_not = s;
+    return std::nullopt;
+  };
+  const double floor_z = box_z_range(kin, chain, q_now).x() - o.floor_margin_m;
+  const double bar_z = -o.bar_clearance_m;
+  const double start_top = box_z_range(kin, chain, q_now, 1).y();
+  // Starts: the current joints, then a seeded set inside the limits.
+  std::vector<Eigen::VectorXd> starts{q_now};
+  std::mt19937_64 rng(o.seed);
+  for (int i = 0; i < o.seeds; ++i) {
+    Eigen::VectorXd s(kin.dof());
+    for (int k = 0; k < kin.dof(); ++k)
+      s[k] = kin.lower()[k] + unit_draw(rng) * (kin.upper()[k] - kin.lower()[k]);
+    starts.push_back(s);
+  }
+  std::optional<ReachPath> best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  int reached = 0, at_limit = 0, heavy = 0, low = 0, high = 0;
+  double best_miss_m = std::numeric_limits<double>::infinity();
+  for (const auto& s : starts) {
+    const plan::IkResult r = solver.solve(reach, s);
+    best_miss_m = std::min(best_miss_m, r.position_error_m);
+    if (r.position_error_m > o.max_position_error_m || r.rotation_error_rad > o.max_angle_error_rad)
+      continue;
+    ++reached;
+    bool clear = true;
+    for (int k = 0; k < kin.dof(); ++k) {
+      const double lo = kin.lower()[k], hi = kin.upper()[k];
+      if (r.q[k] < lo + o.limit_margin_rad || r.q[k] > hi - o.limit_margin_rad) clear = false;
+      if (hi - lo > 2 * M_PI - 1e-6 && std::abs(r.q[k]) > M_PI - o.wrap_margin_rad) clear = false;
+    }
+    if (!clear) {
+      ++at_limit;
+      continue;
+    }
+    const double cost = (r.q - q_now).cwiseAbs().maxCoeff();
+    if (cost >= best_cost) continue;
+    std::vector<Eigen::VectorXd> line = joint_line(q_now, r.q, o.step_rad);
+    double ratio = 0;
+    bool ok = true;
+    for (const auto& w : line) {
+      const double tr = gravity_torque_ratio(kin, chain, w);
+      ratio = std::max(ratio, tr);
+      if (tr > o.torque_margin) {
+        ++heavy;
+        ok = false;
+        break;
+      }
+      const Eigen::Vector2d all = box_z_range(kin, chain, w);
+      if (all.x() < floor_z) {
+        ++low;
+        ok = false;
+        break;
+      }
+      // Past the first module, nothing may rise to the bar (unless it was
+      // already that high at the start, which it cannot get out of then).
+      if (box_z_range(kin, chain, w, 1).y() > std::max(bar_z, start_top)) {
+        ++high;
+        ok = false;
+        break;
+      }
+    }
+    if (!ok) {
+      continue;
+    }
+    best_cost = cost;
+    ReachPath p;
+    p.waypoints = std::move(line);
+    p.goal = r.q;
+    p.position_error_m = r.position_error_m;
+    p.rotation_error_rad = r.rotation_error_rad;
+    p.worst_torque_ratio = ratio;
+    p.speed_rad_s = ratio > o.slow_torque_ratio ? o.speed_rad_s / 2 : o.speed_rad_s;
+    best = std::move(p);
+  }
+  if (best) return best;
+  if (reached == 0)
+    return say(fmt::format("the {}-DOF arm cannot reach the pose ({:.1f} mm off at best)",
+                           kin.dof(), best_miss_m * 1000));
+  return say(fmt::format(
+      "the {}-DOF arm reaches the pose in {} of {} solves, but no move there keeps within the "
+      "limits ({} at a joint limit or a roll's wrap, {} over {:.0f} % of a joint's torque limit "
+      "under the load, {} below the floor, {} up to the bar)",
+      kin.dof(), reached, starts.size(), at_limit, heavy, o.torque_margin * 100, low, high));
+}
+
+}  // namespace dock6d::skills::docking
