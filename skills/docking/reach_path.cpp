@@ -98,7 +98,8 @@ Eigen::Vector2d box_z_range(const ChainKinematics& kin, const world::model::Chai
 std::optional<ReachPath> plan_reach_path(const ChainKinematics& kin,
                                          const world::model::Chain& chain, plan::IkSolver& solver,
                                          const Pose& reach, const Eigen::VectorXd& q_now,
-                                         const ReachPathOptions& o, std::string* why_not) {
+                                         const ReachPathOptions& o, std::string* why_not,
+                                         const std::vector<Eigen::VectorXd>& preferred) {
   const auto say = [&](const std::string& s) {
     if (why_not) *why_not = s;
     return std::nullopt;
@@ -118,6 +119,56 @@ std::optional<ReachPath> plan_reach_path(const ChainKinematics& kin,
   std::optional<ReachPath> best;
   double best_cost = std::numeric_limits<double>::infinity();
   int reached = 0, at_limit = 0, heavy = 0, low = 0, high = 0;
+  // Every waypoint under the load margin, above the floor, under the bar.
+  const auto keeps_limits = [&](const std::vector<Eigen::VectorXd>& line, double* ratio) {
+    *ratio = 0;
+    for (const auto& w : line) {
+      const double tr = gravity_torque_ratio(kin, chain, w);
+      *ratio = std::max(*ratio, tr);
+      if (tr > o.torque_margin) {
+        ++heavy;
+        return false;
+      }
+      if (box_z_range(kin, chain, w).x() < floor_z) {
+        ++low;
+        return false;
+      }
+      // Past the first module, nothing may rise to the bar (unless it was
+      // already that high at the start, which it cannot get out of then).
+      if (box_z_range(kin, chain, w, 1).y() > std::max(bar_z, start_top)) {
+        ++high;
+        return false;
+      }
+    }
+    return true;
+  };
+  // A searched goal also keeps clear of the joints' hard stops (a joint
+  // held at its stop lags its reference there); the proposed move is taken
+  // as it is in that respect.
+  const auto wrap_clear = [&](const Eigen::VectorXd& q, bool searched) {
+    for (int k = 0; k < kin.dof(); ++k) {
+      const double lo = kin.lower()[k], hi = kin.upper()[k];
+      if (searched && (q[k] < lo + o.limit_margin_rad || q[k] > hi - o.limit_margin_rad))
+        return false;
+      if (hi - lo > 2 * M_PI - 1e-6 && std::abs(q[k]) > M_PI - o.wrap_margin_rad) return false;
+    }
+    return true;
+  };
+  if (!preferred.empty()) {
+    double ratio = 0;
+    const plan::IkResult r = solver.solve(reach, preferred.back());
+    if (wrap_clear(preferred.back(), false) && keeps_limits(preferred, &ratio)) {
+      ReachPath p;
+      p.waypoints = preferred;
+      p.proposed = true;
+      p.goal = preferred.back();
+      p.position_error_m = r.position_error_m;
+      p.rotation_error_rad = r.rotation_error_rad;
+      p.worst_torque_ratio = ratio;
+      p.speed_rad_s = o.speed_rad_s;  // as the move always went
+      return p;
+    }
+  }
   double best_miss_m = std::numeric_limits<double>::infinity();
   for (const auto& s : starts) {
     const plan::IkResult r = solver.solve(reach, s);
@@ -125,13 +176,7 @@ std::optional<ReachPath> plan_reach_path(const ChainKinematics& kin,
     if (r.position_error_m > o.max_position_error_m || r.rotation_error_rad > o.max_angle_error_rad)
       continue;
     ++reached;
-    bool clear = true;
-    for (int k = 0; k < kin.dof(); ++k) {
-      const double lo = kin.lower()[k], hi = kin.upper()[k];
-      if (r.q[k] < lo + o.limit_margin_rad || r.q[k] > hi - o.limit_margin_rad) clear = false;
-      if (hi - lo > 2 * M_PI - 1e-6 && std::abs(r.q[k]) > M_PI - o.wrap_margin_rad) clear = false;
-    }
-    if (!clear) {
+    if (!wrap_clear(r.q, true)) {
       ++at_limit;
       continue;
     }
@@ -139,32 +184,8 @@ std::optional<ReachPath> plan_reach_path(const ChainKinematics& kin,
     if (cost >= best_cost) continue;
     std::vector<Eigen::VectorXd> line = joint_line(q_now, r.q, o.step_rad);
     double ratio = 0;
-    bool ok = true;
-    for (const auto& w : line) {
-      const double tr = gravity_torque_ratio(kin, chain, w);
-      ratio = std::max(ratio, tr);
-      if (tr > o.torque_margin) {
-        ++heavy;
-        ok = false;
-        break;
-      }
-      const Eigen::Vector2d all = box_z_range(kin, chain, w);
-      if (all.x() < floor_z) {
-        ++low;
-        ok = false;
-        break;
-      }
-      // Past the first module, nothing may rise to the bar (unless it was
-      // already that high at the start, which it cannot get out of then).
-      if (box_z_range(kin, chain, w, 1).y() > std::max(bar_z, start_top)) {
-        ++high;
-        ok = false;
-        break;
-      }
-    }
-    if (!ok) {
-      continue;
-    }
+    const bool ok = keeps_limits(line, &ratio);
+    if (!ok) continue;
     best_cost = cost;
     ReachPath p;
     p.waypoints = std::move(line);

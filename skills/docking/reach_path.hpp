@@ -3,12 +3,16 @@
 // a goal pose of the new end dock, planned with that chain's model so that
 // what the arm cannot do is refused at planning, not found as a stall.
 //
-//   auto path = plan_reach_path(kin, chain, *ik, reach_pose, q_now, {}, &why);
+//   auto path = plan_reach_path(kin, chain, *ik, reach_pose, q_now, {}, &why, proposed);
 //   if (!path) fail(ik_unreachable, why);
 //
-// Goal configurations: the solver from the current joints and from a fixed,
-// seeded set of starts. Each is taken only if the straight joint-space line
-// to it keeps, at every waypoint,
+// A move the caller proposes (the aggregate node: the end dock's Cartesian
+// line from here) is taken as it is, at the caller's speed, when it keeps
+// the load, floor and bar limits below and ends clear of a roll's wrap.
+// Otherwise goal configurations: the solver from the current joints and
+// from a fixed, seeded set of starts. Each is taken only if it is clear of
+// the joint limits and the straight joint-space line to it keeps, at every
+// waypoint,
 //   - every joint's static gravity torque (the chain's link masses and
 //     centres of mass, gravity along the arm base's -z) under
 //     torque_margin of the joint's max_torque_nm: a servo at its limit lags
@@ -19,9 +23,8 @@
 //     wedge are below that;
 //   - every box of the modules past the first below the rig's bar: under
 //     the arm base by bar_clearance_m;
-// and a goal clear of the joint limits and of a roll's +-pi wrap; the
-// nearest such goal (max joint distance) wins. The speed to move
-// at comes with it, lower where the gravity load is high.
+// and a goal clear of a roll's +-pi wrap; the nearest such goal (max joint
+// distance) wins, at half speed where the gravity load is high.
 #pragma once
 
 #include <Eigen/Core>
@@ -42,7 +45,7 @@ struct ReachPathOptions {
   int seeds = 32;                               // seeded starts besides the current joints
   std::uint64_t seed = 7;                       // of those starts
   double step_rad = 0.03;                       // waypoint spacing (largest joint)
-  double torque_margin = 0.8;                   // of each joint's max_torque_nm
+  double torque_margin = 0.88;                  // of each joint's max_torque_nm
   double floor_margin_m = 0.02;                 // below the lowest corner at the start
   double bar_clearance_m = 0.03;                // boxes past the first module under the base
   // Goal joints stay this far inside their limits, and a joint that turns
@@ -63,6 +66,7 @@ struct ReachPath {
   double rotation_error_rad = 0;
   double worst_torque_ratio = 0;  // largest |gravity torque| / limit along the path
   double speed_rad_s = 0;         // to move at
+  bool proposed = false;          // the caller's proposed move (not a searched goal)
 };
 
 // Static gravity torque on every joint at q (N m, about the joint's axis),
@@ -80,13 +84,17 @@ Eigen::Vector2d box_z_range(const world::kinematics::ChainKinematics& kin,
                             const world::model::Chain& chain, const Eigen::VectorXd& q,
                             int first_module = 0);
 
-// Plans the reach (see the top of this file). nullopt with *why_not when no
+// Plans the reach (see the top of this file). `preferred` (may be empty):
+// a move the caller proposes (waypoints after q_now, ending at a goal that
+// reaches the pose), taken as it is when it keeps the limits above; only
+// otherwise are the seeded goals searched. nullopt with *why_not when no
 // goal configuration reaches the pose, or none is reachable within the
 // limits above (the reason names the binding one).
 std::optional<ReachPath> plan_reach_path(const world::kinematics::ChainKinematics& kin,
                                          const world::model::Chain& chain, plan::IkSolver& solver,
                                          const Eigen::Isometry3d& reach,
                                          const Eigen::VectorXd& q_now,
-                                         const ReachPathOptions& options, std::string* why_not);
+                                         const ReachPathOptions& options, std::string* why_not,
+                                         const std::vector<Eigen::VectorXd>& preferred = {});
 
 }  // namespace dock6d::skills::docking

@@ -88,16 +88,41 @@ class Aggregate final : public ArmAction {
     // Planned with the longer chain: the carried module's weight on the
     // joints, its boxes clear of the floor and the bar. A reach it cannot
     // make from here is refused now, not found as a stall on the way.
+    // The move proposed first (the one the node always made): a Cartesian
+    // line of the end dock from here, else a joint-space line to the goal
+    // the solver finds from here. Taken when it keeps the limits.
+    std::vector<Eigen::VectorXd> proposed;
+    const plan::IkResult goal = solver->solve(reach_, q);
+    if (goal.position_error_m <= 0.002 && goal.rotation_error_rad <= 2 * M_PI / 180) {
+      Eigen::VectorXd qq = q;
+      const Pose from = kin.end_dock(q);
+      const int steps = std::max(
+          4,
+          static_cast<int>(std::ceil((from.translation() - reach_.translation()).norm() / 0.01)));
+      auto follow = docking::make_tracking_solver(kin);
+      std::string unused;
+      if (!docking::cartesian_segment(*follow, from, reach_, steps, qq, proposed, 0.01,
+                                      5 * M_PI / 180, 0.6, &unused)) {
+        proposed.clear();
+        const int n =
+            std::max(4, static_cast<int>(std::ceil((goal.q - q).cwiseAbs().maxCoeff() / 0.05)));
+        for (int i = 1; i <= n; ++i)
+          proposed.push_back(q + (goal.q - q) * (static_cast<double>(i) / n));
+      }
+    }
     docking::ReachPathOptions ro;
     ro.speed_rad_s = o_.speed_rad_s;
     const std::optional<docking::ReachPath> path =
-        docking::plan_reach_path(kin, after, *solver, reach_, q, ro, &why);
+        docking::plan_reach_path(kin, after, *solver, reach_, q, ro, &why, proposed);
     if (!path) return fail(codes::kIkUnreachable, why);
-    context().log("info", *this,
-                  fmt::format("new reach: the {}-DOF arm gets within {:.1f} mm of {}, the {}-DOF "
-                              "arm within {:.1f} mm (gravity load {:.0f} % of a joint's limit)",
-                              after.dof(), path->position_error_m * 1000, format_pose(reach_),
-                              before.dof(), before_error * 1000, path->worst_torque_ratio * 100));
+    context().log(
+        "info", *this,
+        fmt::format(
+            "new reach: the {}-DOF arm gets within {:.1f} mm of {}, the {}-DOF "
+            "arm within {:.1f} mm (gravity load {:.0f} % of a joint's limit, {} of {} proposed)",
+            after.dof(), path->position_error_m * 1000, format_pose(reach_), before.dof(),
+            before_error * 1000, path->worst_torque_ratio * 100,
+            path->proposed ? "the move" : "not the move", proposed.size()));
     blackboard().set<double>("reach_error_before_m", before_error);
     blackboard().set<double>("reach_error_after_m", path->position_error_m);
     std::vector<Eigen::VectorXd> waypoints = path->waypoints;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "skills/docking/dock_path.hpp"
 #include "world/model/chain_io.hpp"
 
 namespace dock6d::skills::docking {
@@ -129,25 +130,36 @@ Eigen::Isometry3d mission_reach() {
   return reach;
 }
 
-// The largest gravity load along the move the aggregate node made before
-// it planned with the longer chain: the fast solver from the current joints,
-// a straight joint-space line there.
-double unplanned_load(const k::ChainKinematics& kin, const m::Chain& chain,
-                      const Eigen::VectorXd& q0) {
+// The move the aggregate node made before it planned with the longer chain
+// (and now proposes first): a Cartesian line of the end dock from the
+// current joints, else a joint-space line to the fast solver's goal.
+std::vector<Eigen::VectorXd> unplanned_move(const k::ChainKinematics& kin,
+                                            const Eigen::VectorXd& q0) {
   auto solver = plan::make_ik_solver("fast", kin);
   const Eigen::VectorXd goal = solver->solve(mission_reach(), q0).q;
-  double worst = 0;
-  for (int i = 0; i <= 50; ++i)
-    worst = std::max(worst, gravity_torque_ratio(kin, chain, q0 + (goal - q0) * (i / 50.0)));
-  return worst;
+  const Eigen::Isometry3d from = kin.end_dock(q0);
+  const int steps = std::max(
+      4, static_cast<int>(
+             std::ceil((from.translation() - mission_reach().translation()).norm() / 0.01)));
+  auto follow = make_tracking_solver(kin);
+  std::vector<Eigen::VectorXd> out;
+  Eigen::VectorXd qq = q0;
+  std::string why;
+  if (!cartesian_segment(*follow, from, mission_reach(), steps, qq, out, 0.01, 5 * M_PI / 180, 0.6,
+                         &why)) {
+    out.clear();
+    for (int i = 1; i <= 50; ++i) out.push_back(q0 + (goal - q0) * (i / 50.0));
+  }
+  return out;
 }
 
 // The joints at the start of aggregate's reach in runs that stalled there
 // (dock_and_aggregate.yaml, hardware_like, table1.yaml with jitter
 // {position_m: 0.012, yaw_deg: 6, rig_start_deg: 2.5}; from their
 // telemetry.csv): the unplanned move loaded the first pitch joint to its
-// limit (joint 0 stalled at 95 % of 2.5 N m of static load on C-3 front),
-// and the planned one keeps every waypoint under the margin.
+// limit on C-3 front (joint 0 stalled at 95 % of 2.5 N m of static load)
+// and rose to the bar on C-3 left; the planner refuses it and finds a move
+// that keeps every waypoint within the limits.
 TEST(ReachPath, JitteredSeedsThatStalledPlanWithinTheLoad) {
   const m::Chain chain = m::load_default_arm(3);
   const k::ChainKinematics kin(chain);
@@ -163,10 +175,11 @@ TEST(ReachPath, JitteredSeedsThatStalledPlanWithinTheLoad) {
   const ReachPathOptions o;
   for (const Case& c : {Case{"C-3 front 20501", front}, Case{"C-3 left 20602", left}}) {
     SCOPED_TRACE(c.name);
-    EXPECT_GT(unplanned_load(kin, chain, c.q0), o.torque_margin);
+    const std::vector<Eigen::VectorXd> unplanned = unplanned_move(kin, c.q0);
     std::string why;
-    const auto p = plan_reach_path(kin, chain, *solver, mission_reach(), c.q0, o, &why);
+    const auto p = plan_reach_path(kin, chain, *solver, mission_reach(), c.q0, o, &why, unplanned);
     ASSERT_TRUE(p.has_value()) << why;
+    EXPECT_FALSE(p->proposed);
     EXPECT_LE(p->worst_torque_ratio, o.torque_margin);
     for (const auto& w : p->waypoints)
       EXPECT_LE(gravity_torque_ratio(kin, chain, w), o.torque_margin);
