@@ -3,9 +3,11 @@
 // the robot's clock, judges the run from ground truth (evaluator) and writes
 // summary.json, trace.jsonl, telemetry.csv and tree.txt (DESIGN.md section 4).
 //
-// Defaults (so that `dock6d run missions/dock_and_aggregate.yaml` works):
-// the world is <mission folder>/worlds/default.yaml, the scenario
-// <mission folder>/scenarios/table1.yaml#C-1 near.
+// Defaults (so that `dock6d run missions/dock_and_aggregate.yaml` works from
+// any folder, with the mission anywhere): the world is
+// <data>/worlds/default.yaml, the scenario <data>/scenarios/table1.yaml#C-1
+// near, where <data> is provenance.hpp's data_dir() (the installed or the
+// source missions/ folder, not the mission's folder).
 //
 // A run that fails, throws or is interrupted (SIGINT/SIGTERM, held by an
 // InterruptGuard while the tree runs) still writes its summary: status
@@ -16,14 +18,16 @@
 #include <optional>
 #include <string>
 
+#include "app/scenario.hpp"
 #include "executive/registry.hpp"
 #include "skills/skill_context.hpp"
+#include "world/sim/world_options.hpp"
 
 namespace dock6d::tools {
 
 struct MissionRunOptions {
   std::string mission;
-  std::string world;                  // empty: the default next to the mission
+  std::string world;                  // empty: the default in data_dir()
   std::string scenario;               // S.yaml or S.yaml#NAME; empty: the default
   std::optional<std::uint64_t> seed;  // overrides the scenario's
   std::string noise;                  // overrides the scenario's noise profile
@@ -32,6 +36,8 @@ struct MissionRunOptions {
   bool video = false;                 // out/video.mp4
   bool quiet = false;
   double telemetry_period_s = 0.05;
+  // Overrides the world file's build_seed (the robot's build errors).
+  std::optional<std::uint64_t> build_seed;
 };
 
 // The registry `dock6d run` uses: built-in nodes and skill nodes bound to
@@ -45,7 +51,15 @@ bool mission_uses_robot(const std::string& mission_path);
 // Runs it; returns the exit code (0 success, 1 failure, 2 bad input or error).
 int run_robot_mission(const MissionRunOptions& options);
 
-// The default world and scenario for a mission file.
+// The target's data sheet (where its tag and marker are printed), from the
+// world's target module.
+skills::TargetModuleInfo target_info(const world::sim::TargetModuleOptions& target);
+// Applies the scenario (resolved for the seed) to the world options; the
+// noise profile `noise_override` (when not empty) replaces the scenario's.
+void apply_scenario(world::sim::WorldOptions& options, const ResolvedScenario& resolved,
+                    const std::string& noise_override, const std::string& scenario_file);
+
+// The default world and scenario (the same for every mission file).
 std::string default_world_for(const std::string& mission_path);
 std::string default_scenario_for(const std::string& mission_path);
 

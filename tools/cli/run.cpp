@@ -1,7 +1,8 @@
-// `dock6d run MISSION.yaml [--out DIR] [--seed N]`: runs a mission on a
-// simulated clock and writes trace.jsonl, tree.txt and summary.json into
-// --out. This first version runs executive-only missions (built-in nodes);
-// the robot world comes with the skills. Exit 0 success, 1 failure, 2 bad input.
+// `dock6d run MISSION.yaml --out DIR [--seed N]`: runs a mission on a
+// simulated clock and writes trace.jsonl, counts.jsonl, tree.txt and
+// summary.json into --out (docs/outputs.md); without --out it is exit 2. This first version runs
+// executive-only missions (built-in nodes); the robot world comes with the skills. Exit 0 success,
+// 1 failure, 2 bad input.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -10,7 +11,9 @@
 #include <iostream>
 #include <memory>
 
+#include "app/hardware_run.hpp"
 #include "app/mission_run.hpp"
+#include "app/provenance.hpp"
 #include "app/results.hpp"
 #include "executive/loader.hpp"
 #include "executive/trace.hpp"
@@ -25,13 +28,40 @@ struct RunArgs {
   std::string out;
   std::uint64_t seed = 0;
   bool seed_given = false;
+  std::uint64_t build_seed = 0;
+  bool build_seed_given = false;
   // Robot missions (app/mission_run.hpp):
   std::string world, scenario, faults, noise;
   bool video = false;
+  // The hardware backend (app/hardware_run.hpp):
+  std::string robot = "sim", bus, camera, hardware, calibration, servo_bus;
 };
 
 int run_mission(const RunArgs& a) {
   namespace fs = std::filesystem;
+  // A run without --out would leave nothing to read (and no video): refused.
+  if (a.out.empty()) {
+    std::cerr << "dock6d run: --out DIR is required (the folder for summary.json, trace.jsonl, "
+                 "counts.jsonl, tree.txt, telemetry.csv and, with --video, video.mp4)\n";
+    return kExitBadInput;
+  }
+  if (a.robot == "hardware") {
+    if (a.bus.empty()) {
+      std::cerr
+          << "dock6d run: --robot hardware needs --bus tcp://HOST:PORT|serial:DEVICE[@BAUD]\n";
+      return kExitBadInput;
+    }
+    tools::HardwareRunOptions o;
+    o.mission = a.mission;
+    o.out = a.out;
+    o.world = a.world;
+    o.bus = a.bus;
+    o.camera = a.camera;
+    o.servo_bus = a.servo_bus;
+    o.hardware = a.hardware;
+    o.calibration = a.calibration;
+    return tools::run_hardware_mission(o);
+  }
   // A mission with skill nodes runs in the robot world.
   if (tools::mission_uses_robot(a.mission) || !a.world.empty() || !a.scenario.empty()) {
     tools::MissionRunOptions o;
@@ -43,11 +73,14 @@ int run_mission(const RunArgs& a) {
     o.noise = a.noise;
     o.video = a.video;
     if (a.seed_given) o.seed = a.seed;
+    if (a.build_seed_given) o.build_seed = a.build_seed;
     return tools::run_robot_mission(o);
   }
   const auto wall_start = std::chrono::steady_clock::now();
   tools::RunSummary summary;
   summary.mission = a.mission;
+  summary.mission_file = a.mission;
+  tools::stamp_build(summary);
   summary.seed = a.seed;
   if (!a.out.empty()) {
     std::error_code ec;
@@ -78,6 +111,7 @@ int run_mission(const RunArgs& a) {
   }
   exec::Tree& tree = *loaded.tree;
   summary.mission = tree.mission();
+  summary.tree_hash = tools::tree_hash(tree.root());
   std::unique_ptr<exec::JsonlTraceFile> trace;
   if (!a.out.empty()) {
     trace = std::make_unique<exec::JsonlTraceFile>((fs::path(a.out) / "trace.jsonl").string());
@@ -108,6 +142,7 @@ int run_mission(const RunArgs& a) {
   }
   if (!a.out.empty()) {
     std::ofstream((fs::path(a.out) / "tree.txt").string()) << exec::render_ascii(tree.root());
+    std::ofstream((fs::path(a.out) / "counts.jsonl").string()) << exec::counts_jsonl(tree.root());
   }
   write_summary();
   if (result.status == exec::Status::kSuccess) {
@@ -125,18 +160,38 @@ const Command run_cmd{
     "run", "Run a mission (simulated clock) and write its results", [](CLI::App& sub) {
       auto a = std::make_shared<RunArgs>();
       sub.add_option("mission", a->mission, "mission file")->required();
-      sub.add_option("--out", a->out, "folder for trace.jsonl, tree.txt, summary.json");
-      auto* seed = sub.add_option("--seed", a->seed, "random seed (overrides the scenario's)");
+      sub.add_option("--out", a->out,
+                     "folder for summary.json, trace.jsonl, counts.jsonl, tree.txt, "
+                     "telemetry.csv (required)");
+      auto* seed = sub.add_option("--seed", a->seed, "random seed (overrides the scenario's)")
+                       ->check(seed_validator());
       sub.add_option("--world", a->world,
-                     "world file (default: <mission folder>/worlds/default.yaml)");
-      sub.add_option("--scenario", a->scenario,
-                     "S.yaml[#NAME] (default: <mission folder>/scenarios/table1.yaml#C-1 near)");
+                     "world file (default: " + tools::data_dir() + "/worlds/default.yaml)");
+      sub.add_option(
+          "--scenario", a->scenario,
+          "S.yaml[#NAME] (default: " + tools::data_dir() + "/scenarios/table1.yaml#C-1 near)");
       sub.add_option("--faults", a->faults, "fault file (missions/faults/)");
       sub.add_option("--noise", a->noise,
                      "noise profile overriding the scenario's (e.g. hardware_like)");
       sub.add_flag("--video", a->video, "write video.mp4 into --out");
-      return [a, seed] {
+      sub.add_option("--robot", a->robot, "sim (the ODE world) or hardware")
+          ->check(CLI::IsMember({"sim", "hardware"}));
+      sub.add_option("--bus", a->bus, "hardware: tcp://HOST:PORT or serial:DEVICE[@BAUD]");
+      sub.add_option("--servo-bus", a->servo_bus,
+                     "hardware: the Dynamixel bus (tcp://HOST:PORT or serial:DEVICE[@BAUD]) when "
+                     "the hardware file maps joints to servos");
+      sub.add_option("--camera", a->camera, "hardware: the camera's URL, file or device index");
+      sub.add_option("--hardware", a->hardware,
+                     "hardware file (default: <mission folder>/hardware/emulated.yaml)");
+      sub.add_option("--calibration", a->calibration,
+                     "hardware: a file whose camera: section overrides the nominal intrinsics");
+      auto* build_seed =
+          sub.add_option("--build-seed", a->build_seed,
+                         "sim: draws the robot's build errors (overrides the world file's)")
+              ->check(seed_validator());
+      return [a, seed, build_seed] {
         a->seed_given = seed->count() > 0;
+        a->build_seed_given = build_seed->count() > 0;
         return run_mission(*a);
       };
     }};
