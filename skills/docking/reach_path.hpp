@@ -23,6 +23,11 @@
 //     wedge are below that;
 //   - every box of the modules past the first below the rig's bar: under
 //     the arm base by bar_clearance_m;
+//   - the carried modules' boxes (ReachPathOptions::first_carried_module
+//     on) clear of the arm's own boxes but the one they are latched to: a
+//     pitch joint next to the latched docks turned past about 27 deg
+//     presses one module's dock plate into the other's body (C-3 left,
+//     ideal, jittered seed 20601: joints 5 and 6 held at 30 deg);
 // and a goal clear of a roll's +-pi wrap; the nearest such goal (max joint
 // distance) wins, at half speed where the gravity load is high.
 #pragma once
@@ -48,6 +53,10 @@ struct ReachPathOptions {
   double torque_margin = 0.88;                  // of each joint's max_torque_nm
   double floor_margin_m = 0.02;                 // below the lowest corner at the start
   double bar_clearance_m = 0.03;                // boxes past the first module under the base
+  // Modules from this one on were carried in (aggregated); their boxes are
+  // kept self_clearance_m clear of the arm's other boxes (-1: not checked).
+  int first_carried_module = -1;
+  double self_clearance_m = 0.002;
   // Goal joints stay this far inside their limits, and a joint that turns
   // all the way round this far from +-pi (its encoder wraps there and the
   // move would chase 2 pi: C-3 left, hardware_like, jittered seed 20602).
@@ -78,6 +87,13 @@ Eigen::VectorXd gravity_torques(const world::kinematics::ChainKinematics& kin,
 // max_k |gravity_torques(q)_k| / max_torque_nm_k.
 double gravity_torque_ratio(const world::kinematics::ChainKinematics& kin,
                             const world::model::Chain& chain, const Eigen::VectorXd& q);
+// How many pairs of boxes of a carried module (first_carried_module on) and
+// of the arm's modules before it overlap at q, each box grown by margin_m;
+// boxes of consecutive links (joined by a joint or a latched dock) are not
+// counted.
+int carried_module_contacts(const world::kinematics::ChainKinematics& kin,
+                            const world::model::Chain& chain, const Eigen::VectorXd& q,
+                            int first_carried_module, double margin_m);
 // The lowest and highest z (arm-base frame) of the collision boxes of the
 // modules from `first_module` on, at q.
 Eigen::Vector2d box_z_range(const world::kinematics::ChainKinematics& kin,

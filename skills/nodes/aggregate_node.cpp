@@ -112,6 +112,7 @@ class Aggregate final : public ArmAction {
     }
     docking::ReachPathOptions ro;
     ro.speed_rad_s = o_.speed_rad_s;
+    ro.first_carried_module = static_cast<int>(before.modules.size());
     const std::optional<docking::ReachPath> path =
         docking::plan_reach_path(kin, after, *solver, reach_, q, ro, &why, proposed);
     if (!path) return fail(codes::kIkUnreachable, why);
