@@ -1,13 +1,14 @@
 // locate: the target dock's pose in the arm-base frame from several tag
 // sightings (skills/locate/locate.hpp: tag pose x camera calibration x
-// forward kinematics, robust mean), over the Robot interface: encoders and
-// camera.
+// forward kinematics, robust mean), over the Robot interface: encoders,
+// camera and, to bring a cut-off tag into view, joint commands.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 
+#include "skills/docking/dock_path.hpp"
 #include "skills/locate/locate.hpp"
 #include "skills/nodes/all_nodes.hpp"
 #include "skills/nodes/blackboard_types.hpp"
@@ -19,7 +20,14 @@ namespace {
 
 using exec::Status;
 
-class Locate final : public RobotAction {
+// When the marker is in view but no tag is seen for reframe_after_s (the
+// tag's far edge cut off at the image border, or behind the arm's own end
+// module: C-1 near, jittered seed 20001), the camera steps back along its
+// optical axis, which draws everything in view towards the image centre,
+// and the sighting starts over from there. Each step is step_back_m longer
+// than the one before, over the node's life: a retry after target_lost
+// looks from farther back than the attempt that failed.
+class Locate final : public ArmAction {
  public:
   // What a mission sets (the meanings are in declaration()).
   struct Options {
@@ -27,6 +35,11 @@ class Locate final : public RobotAction {
     double settle_s = 0.3;
     double timeout_s = 8;
     bool fit_aspect = true;
+    double reframe_after_s = 2.0;
+    double step_back_m = 0.04;
+    int max_steps = 3;
+    double step_speed_rad_s = 0.2;
+    bool balance_wheel = true;
   };
 
   // The node type: its parameters, with Options{} as their defaults, their
@@ -45,12 +58,23 @@ class Locate final : public RobotAction {
             .param("fit_aspect", &O::fit_aspect,
                    "fit the camera's pixel aspect (fx / fy) to the sightings' tag corners and "
                    "locate with it (a 1 % aspect error tilts an oblique tag's pose by 2 deg; "
-                   "skills/vision/tag_aspect.hpp)");
+                   "skills/vision/tag_aspect.hpp)")
+            .param("reframe_after_s", &O::reframe_after_s,
+                   "the marker in view but no tag seen this long: the camera steps back along its "
+                   "optical axis and looks again (0: never)",
+                   at_least(0))
+            .param("step_back_m", &O::step_back_m,
+                   "the first step back; each later one (a retry after target_lost too) is this "
+                   "much longer",
+                   above(0))
+            .param("max_steps", &O::max_steps, "steps back in the node's life at most", at_least(0))
+            .param("step_speed_rad_s", &O::step_speed_rad_s, "joint speed of a step back", above(0))
+            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc);
     return d;
   }
 
   Locate(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
-      : RobotAction(a, ctx), o_(o), out_(a.output<Pose>("out")) {}
+      : ArmAction(a, ctx, o.balance_wheel), o_(o), out_(a.output<Pose>("out")) {}
 
  private:
   Status on_start() override {
@@ -59,21 +83,80 @@ class Locate final : public RobotAction {
     sightings_.clear();
     control::hold_here(ctx_.robot());
     last_sequence_ = ctx_.perception().frame_sequence();
+    look_start_s_ = ctx_.robot().now();
+    stepped_ = moving_ = false;
     return Status::kRunning;
+  }
+  void on_halted() override {
+    if (moving_) follower_.hold(ctx_.robot());
+    moving_ = false;
+  }
+  // A step back of the camera along its optical axis (the end dock's
+  // Cartesian line), or false when the arm cannot make it.
+  bool start_step_back(double distance_m) {
+    world::Robot& robot = ctx_.robot();
+    const world::kinematics::ChainKinematics& kin = kin_.get(robot.chain());
+    Eigen::VectorXd q = robot.joint_positions();
+    const Pose from = kin.end_dock(q);
+    const Pose& cam_in_dock = robot.chain().camera_in_end_dock;
+    const Pose camera_to = kin.camera(q) * Eigen::Translation3d(0, 0, -distance_m);
+    const Pose to = camera_to * cam_in_dock.inverse();
+    auto tracker = docking::make_tracking_solver(kin);
+    std::vector<Eigen::VectorXd> waypoints;
+    std::string why;
+    const int steps = std::max(4, static_cast<int>(std::ceil(distance_m / 0.005)));
+    if (!docking::cartesian_segment(*tracker, from, to, steps, q, waypoints, 0.003, 2 * M_PI / 180,
+                                    0.3, &why)) {
+      context().log("info", *this, "no step back of the camera: " + why);
+      return false;
+    }
+    follower_.start(std::move(waypoints),
+                    {.speed_rad_s = o_.step_speed_rad_s, .position_tol_rad = 0.008}, robot.now());
+    return true;
   }
   Status on_running() override {
     begin_tick();
     Perception& p = ctx_.perception();
-    if (elapsed() > o_.timeout_s) {
-      return fail(codes::kTargetLost,
-                  fmt::format("{} of {} tag sightings in {} s (last: {})", sightings_.size(),
-                              o_.samples, o_.timeout_s, p.tag_why_not()));
+    world::Robot& robot = ctx_.robot();
+    if (moving_) {
+      const Status s = follow([this] {
+        return fmt::format("the camera's step back stalled ({:.3f} rad off, joint {})",
+                           follower_.error_rad(), follower_.worst_joint());
+      });
+      if (s != Status::kSuccess) return s;
+      moving_ = false;
+      control::hold_here(robot);
+      look_start_s_ = robot.now();
+      last_sequence_ = p.frame_sequence();
+      return Status::kRunning;
     }
-    if (p.frame_sequence() == last_sequence_ || elapsed() < o_.settle_s) return Status::kRunning;
+    const double looking_s = robot.now() - look_start_s_;
+    if (looking_s > o_.timeout_s) {
+      return fail(codes::kTargetLost,
+                  fmt::format("{} of {} tag sightings in {} s (last: {}{})", sightings_.size(),
+                              o_.samples, o_.timeout_s, p.tag_why_not(),
+                              stepped_ ? ", after the camera stepped back" : ""));
+    }
+    // The marker is there, the tag is not (wholly) seen: step back, once an
+    // attempt, farther each time.
+    if (!stepped_ && sightings_.empty() && o_.reframe_after_s > 0 &&
+        looking_s > o_.reframe_after_s && steps_ < o_.max_steps && p.blob().seen) {
+      stepped_ = true;
+      ++steps_;
+      const double d = o_.step_back_m * steps_;
+      if (start_step_back(d)) {
+        context().log("info", *this,
+                      fmt::format("marker in view, no tag for {:.1f} s ({}): the camera steps "
+                                  "back {:.0f} mm",
+                                  looking_s, p.tag_why_not(), d * 1000));
+        moving_ = true;
+        return Status::kRunning;
+      }
+    }
+    if (p.frame_sequence() == last_sequence_ || looking_s < o_.settle_s) return Status::kRunning;
     last_sequence_ = p.frame_sequence();
     const auto& tag = p.tag();
     if (!tag) return Status::kRunning;
-    world::Robot& robot = ctx_.robot();
     Sighting sighting{tag->undistorted_corners_px, tag->tag_in_camera, robot.joint_positions(), 0};
     if (o_.fit_aspect) {
       const vision::TagAspectFit f = vision::fit_tag_pose(
@@ -138,7 +221,10 @@ class Locate final : public RobotAction {
   exec::Output<Pose> out_;
   std::vector<Sighting> sightings_;
   std::uint64_t last_sequence_ = 0;
-  KinematicsCache kin_;
+  double look_start_s_ = 0;  // since when the camera has been still, looking
+  bool stepped_ = false;     // this attempt stepped back (or could not)
+  bool moving_ = false;      // stepping back now
+  int steps_ = 0;            // steps back in the node's life (across retries)
 };
 
 }  // namespace

@@ -1,0 +1,67 @@
+// dock_and_aggregate.yaml on jittered Table I placements
+// (missions/scenarios/table1_jitter.yaml: the target moved up to 12 mm and
+// turned up to 6 deg, the rig started up to 2.5 deg off) that failed in
+// aggregate's reach: one run each through the real ODE world, as a user
+// runs it, judged by the ground-truth evaluator. Each seed is one that
+// failed before its fix; the comment says how.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "app/results.hpp"
+#include "tests/support/dock6d_cli.hpp"
+
+namespace dock6d {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kSrc = DOCK6D_SOURCE_DIR;
+
+struct Case {
+  const char* scenario;
+  std::uint64_t seed;
+  const char* noise;
+};
+
+class JitteredAggregate : public ::testing::TestWithParam<Case> {};
+
+TEST_P(JitteredAggregate, DocksLiftsAggregatesAndReaches) {
+  const Case c = GetParam();
+  std::string name = std::string(c.scenario) + "_" + std::to_string(c.seed) + "_" + c.noise;
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  const fs::path out = testing::scratch_path("scenario", "aggregate_" + name);
+  const int rc = testing::run_dock6d(
+      "run " + kSrc + "/missions/dock_and_aggregate.yaml --scenario '" + kSrc +
+      "/missions/scenarios/table1_jitter.yaml#" + c.scenario + "' --seed " +
+      std::to_string(c.seed) + " --noise " + c.noise + " --out " + out.string());
+  const tools::RunSummary s = tools::read_summary_json((out / "summary.json").string());
+  EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
+  EXPECT_EQ(s.status, "success") << s.failure_reason << ": " << s.failure_message;
+  EXPECT_TRUE(s.docked);
+  EXPECT_TRUE(s.lifted);
+  // The mission's last nodes ran: aggregate's reach arrived, then the wait.
+  const std::string trace = testing::read_text(out / "trace.jsonl");
+  EXPECT_NE(trace.find("\"/sequence/aggregate[2]\",\"status\":\"SUCCESS\""), std::string::npos)
+      << "aggregate did not succeed";
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, JitteredAggregate,
+                         ::testing::Values(
+                             // The reach's joint 5 (the pitch next to the latched docks) turned
+                             // to 30 deg, where the carried module's dock plate meets the arm's
+                             // end module, and joint 6 with it: arm_stalled, 0.74 rad off.
+                             Case{"C-3 left", 20601, "ideal"},
+                             // Joint 5 started the reach at 25 deg and the move turned it
+                             // further, into the same contact: arm_stalled, 0.11 rad off.
+                             Case{"C-2 right", 20302, "hardware_like"}),
+                         [](const auto& info) {
+                           std::string n = std::string(info.param.scenario) + "_" +
+                                           std::to_string(info.param.seed) + "_" + info.param.noise;
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace dock6d
