@@ -172,7 +172,8 @@ TEST(ReachPath, JitteredSeedsThatStalledPlanWithinTheLoad) {
   front << 0.92002, 0.35277, -1.56607, 0.06719, 2.36645, -0.11780, -0.00055, 0,
       0;                                                                    // C-3 front 20501
   left << 1.01367, 0.06222, -1.56660, -0.04699, 1.53717, 0.05824, 0, 0, 0;  // C-3 left 20602
-  const ReachPathOptions o;
+  ReachPathOptions o;
+  o.first_carried_module = 2;  // as the aggregate node plans it
   for (const Case& c : {Case{"C-3 front 20501", front}, Case{"C-3 left 20602", left}}) {
     SCOPED_TRACE(c.name);
     const std::vector<Eigen::VectorXd> unplanned = unplanned_move(kin, c.q0);
@@ -186,6 +187,68 @@ TEST(ReachPath, JitteredSeedsThatStalledPlanWithinTheLoad) {
     // No roll at its +-pi wrap at the goal (the encoder would wrap, the
     // follower chase 2 pi: what the first planned move of 20602 did).
     for (int j : {1, 4, 7}) EXPECT_LT(std::abs(p->goal[j]), M_PI - o.wrap_margin_rad + 1e-9);
+  }
+}
+
+// The third module carried in (a 2-module arm's aggregation): the pitch
+// joints either side of the latched docks (5 and 6) turned past about 27 deg
+// press one module's dock plate into the other module's body.
+TEST(ReachPath, CarriedModuleMeetsTheArmPastTheLatchJointsFreeTurn) {
+  const m::Chain chain = m::load_default_arm(3);
+  const k::ChainKinematics kin(chain);
+  for (int j : {5, 6})
+    for (double sign : {1.0, -1.0}) {
+      Eigen::VectorXd q = Eigen::VectorXd::Zero(9);
+      q[j] = sign * 20 * M_PI / 180;
+      EXPECT_EQ(carried_module_contacts(kin, chain, q, 2, 0.0), 0) << j;
+      q[j] = sign * 32 * M_PI / 180;
+      EXPECT_GT(carried_module_contacts(kin, chain, q, 2, 0.0), 0) << j;
+      // The arm's own modules are not counted against each other.
+      EXPECT_EQ(carried_module_contacts(kin, chain, q, 3, 0.0), 0) << j;
+    }
+}
+
+// The joints at the start of the reach in runs that stalled with the
+// carried module against the arm (dock_and_aggregate.yaml on table1_jitter.yaml,
+// from telemetry.csv): C-3 left 20601 ideal (the searched goal's line took
+// joints 5 and 6 to 30 deg, where they were held) and C-2 right 20302
+// hardware_like (joint 5 started at -24 deg and the Cartesian move turned it
+// further). Planned with the carried module, no waypoint turns a latch
+// joint beyond its free turn or further than it started, or adds a contact.
+TEST(ReachPath, JitteredSeedsThatPressedTheCarriedModuleKeepItClear) {
+  const m::Chain chain = m::load_default_arm(3);
+  const k::ChainKinematics kin(chain);
+  auto solver = plan::make_ik_solver("fast", kin);
+  Eigen::VectorXd left(9), right(9);
+  left << 0.99663, -0.03637, -1.57045, -0.04576, -1.43450, 0.07811, 0, 0, 0;   // C-3 left 20601
+  right << -0.84046, 0.03233, 1.56598, -0.00737, -0.00892, -0.42344, 0, 0, 0;  // C-2 right 20302
+  const double free_rad = 27 * M_PI / 180;
+  for (const auto& [name, q0] :
+       {std::pair{"C-3 left 20601", left}, std::pair{"C-2 right 20302", right}}) {
+    SCOPED_TRACE(name);
+    const std::vector<Eigen::VectorXd> unplanned = unplanned_move(kin, q0);
+    ReachPathOptions o;
+    // Without the carried module's boxes the planner's move presses it
+    // into the arm (what the runs did).
+    std::string why;
+    const auto blind =
+        plan_reach_path(kin, chain, *solver, mission_reach(), q0, o, &why, unplanned);
+    ASSERT_TRUE(blind.has_value()) << why;
+    double worst_blind = 0;
+    for (const auto& w : blind->waypoints)
+      worst_blind = std::max({worst_blind, std::abs(w[5]), std::abs(w[6])});
+    EXPECT_GT(worst_blind, free_rad);
+    o.first_carried_module = 2;
+    const auto p = plan_reach_path(kin, chain, *solver, mission_reach(), q0, o, &why, unplanned);
+    ASSERT_TRUE(p.has_value()) << why;
+    const int start_contacts = carried_module_contacts(kin, chain, q0, 2, o.self_clearance_m);
+    for (const auto& w : p->waypoints) {
+      for (int j : {5, 6}) EXPECT_LE(std::abs(w[j]), std::max(free_rad, std::abs(q0[j])) + 1e-9);
+      EXPECT_LE(carried_module_contacts(kin, chain, w, 2, o.self_clearance_m), start_contacts);
+      EXPECT_LE(gravity_torque_ratio(kin, chain, w), o.torque_margin);
+    }
+    EXPECT_LT((kin.end_dock(p->goal).translation() - mission_reach().translation()).norm(),
+              o.max_position_error_m);
   }
 }
 

@@ -1,9 +1,10 @@
-// dock_and_aggregate.yaml on jittered Table I placements
-// (missions/scenarios/table1_jitter.yaml: the target moved up to 12 mm and
-// turned up to 6 deg, the rig started up to 2.5 deg off) that failed in
-// aggregate's reach: one run each through the real ODE world, as a user
-// runs it, judged by the ground-truth evaluator. Each seed is one that
-// failed before its fix; the comment says how.
+// Missions on jittered Table I placements (missions/scenarios/
+// table1_jitter.yaml: the target moved up to 12 mm and turned up to 6 deg,
+// the rig started up to 2.5 deg off) that failed: dock_and_aggregate.yaml
+// in aggregate's reach, dock.yaml in the first locate. One run each through
+// the real ODE world, as a user runs it, judged by the ground-truth
+// evaluator. Each seed is one that failed before its fix; the comment says
+// how.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -16,6 +17,15 @@ namespace {
 
 namespace fs = std::filesystem;
 const std::string kSrc = DOCK6D_SOURCE_DIR;
+
+tools::RunSummary run_jittered(const std::string& mission, const std::string& scenario,
+                               std::uint64_t seed, const std::string& noise, const fs::path& out,
+                               int* rc) {
+  *rc = testing::run_dock6d("run " + kSrc + "/missions/" + mission + " --scenario '" + kSrc +
+                            "/missions/scenarios/table1_jitter.yaml#" + scenario + "' --seed " +
+                            std::to_string(seed) + " --noise " + noise + " --out " + out.string());
+  return tools::read_summary_json((out / "summary.json").string());
+}
 
 struct Case {
   const char* scenario;
@@ -31,11 +41,9 @@ TEST_P(JitteredAggregate, DocksLiftsAggregatesAndReaches) {
   for (char& ch : name)
     if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
   const fs::path out = testing::scratch_path("scenario", "aggregate_" + name);
-  const int rc = testing::run_dock6d(
-      "run " + kSrc + "/missions/dock_and_aggregate.yaml --scenario '" + kSrc +
-      "/missions/scenarios/table1_jitter.yaml#" + c.scenario + "' --seed " +
-      std::to_string(c.seed) + " --noise " + c.noise + " --out " + out.string());
-  const tools::RunSummary s = tools::read_summary_json((out / "summary.json").string());
+  int rc = -1;
+  const tools::RunSummary s =
+      run_jittered("dock_and_aggregate.yaml", c.scenario, c.seed, c.noise, out, &rc);
   EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
   EXPECT_EQ(s.status, "success") << s.failure_reason << ": " << s.failure_message;
   EXPECT_TRUE(s.docked);
@@ -62,6 +70,21 @@ INSTANTIATE_TEST_SUITE_P(Seeds, JitteredAggregate,
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            return n;
                          });
+
+// C-1 near, hardware_like, seed 20001: after centring, the marker was in
+// view and the tag's lower edge out of the image; all four attempts failed
+// target_lost in the first locate ("0 of 6 tag sightings in 8 s"). The
+// camera's step back brings the whole tag in.
+TEST(JitteredDock, NearStartWithTheTagCutOffDocks) {
+  const fs::path out = testing::scratch_path("scenario", "dock_C_1_near_20001");
+  int rc = -1;
+  const tools::RunSummary s =
+      run_jittered("dock.yaml", "C-1 near", 20001, "hardware_like", out, &rc);
+  EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
+  EXPECT_EQ(s.status, "success") << s.failure_reason << ": " << s.failure_message;
+  EXPECT_TRUE(s.docked);
+  EXPECT_TRUE(s.lifted);
+}
 
 }  // namespace
 }  // namespace dock6d
