@@ -8,11 +8,13 @@
 //
 // A move the caller proposes (the aggregate node: the end dock's Cartesian
 // line from here) is taken as it is, at the caller's speed, when it keeps
-// the load, floor and bar limits below and ends clear of a roll's wrap.
-// Otherwise goal configurations: the solver from the current joints and
-// from a fixed, seeded set of starts. Each is taken only if it is clear of
-// the joint limits and the straight joint-space line to it keeps, at every
-// waypoint,
+// the limits below and ends clear of a roll's wrap. Otherwise goal
+// configurations: a fast solver on the chain with its joint ranges
+// narrowed to usable ones (limit_margin_rad inside the stops, a roll
+// wrap_margin_rad from +-pi, the joints either side of a carried module's
+// latched dock no further than they turn free), from the current joints
+// and from a fixed, seeded set of starts. Each is taken only if the
+// straight joint-space line to it keeps, at every waypoint,
 //   - every joint's static gravity torque (the chain's link masses and
 //     centres of mass, gravity along the arm base's -z) under
 //     torque_margin of the joint's max_torque_nm: a servo at its limit lags
@@ -27,7 +29,9 @@
 //     on) clear of the arm's own boxes but the one they are latched to: a
 //     pitch joint next to the latched docks turned past about 27 deg
 //     presses one module's dock plate into the other's body (C-3 left,
-//     ideal, jittered seed 20601: joints 5 and 6 held at 30 deg);
+//     ideal, jittered seed 20601: joints 5 and 6 held at 30 deg): no
+//     waypoint turns such a joint beyond its free turn (or, if it starts
+//     beyond, further than at the start), nor adds a box contact;
 // and a goal clear of a roll's +-pi wrap; the nearest such goal (max joint
 // distance) wins, at half speed where the gravity load is high.
 #pragma once
@@ -105,7 +109,9 @@ Eigen::Vector2d box_z_range(const world::kinematics::ChainKinematics& kin,
 // reaches the pose), taken as it is when it keeps the limits above; only
 // otherwise are the seeded goals searched. nullopt with *why_not when no
 // goal configuration reaches the pose, or none is reachable within the
-// limits above (the reason names the binding one).
+// limits above (the reason names the binding one). `solver` (on `kin`)
+// measures the proposed move's residual; the searched goals come from a
+// fast solver of the narrowed chain.
 std::optional<ReachPath> plan_reach_path(const world::kinematics::ChainKinematics& kin,
                                          const world::model::Chain& chain, plan::IkSolver& solver,
                                          const Eigen::Isometry3d& reach,

@@ -54,22 +54,36 @@ TEST_P(JitteredAggregate, DocksLiftsAggregatesAndReaches) {
       << "aggregate did not succeed";
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, JitteredAggregate,
-                         ::testing::Values(
-                             // The reach's joint 5 (the pitch next to the latched docks) turned
-                             // to 30 deg, where the carried module's dock plate meets the arm's
-                             // end module, and joint 6 with it: arm_stalled, 0.74 rad off.
-                             Case{"C-3 left", 20601, "ideal"},
-                             // Joint 5 started the reach at 25 deg and the move turned it
-                             // further, into the same contact: arm_stalled, 0.11 rad off.
-                             Case{"C-2 right", 20302, "hardware_like"}),
-                         [](const auto& info) {
-                           std::string n = std::string(info.param.scenario) + "_" +
-                                           std::to_string(info.param.seed) + "_" + info.param.noise;
-                           for (char& ch : n)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Seeds, JitteredAggregate,
+    ::testing::Values(
+        // Failed on main (2087f89) in the batch of docs/results.md, issue
+        // 20; each case the profile it failed under.
+        // The reach's joint 5 (the pitch next to the latched docks) turned
+        // to 30 deg, where the carried module's dock plate meets the arm's
+        // end module, and joint 6 with it: arm_stalled, 0.74 rad off (the
+        // first planner with the aggregated chain; main docked it).
+        Case{"C-3 left", 20601, "ideal"},
+        // Joint 5 started the reach at 24 deg and the move turned it
+        // further, into the same contact: arm_stalled, 0.11 rad off.
+        Case{"C-2 right", 20302, "hardware_like"},
+        // The unplanned reach loaded the first pitch joint past its torque
+        // limit (C-3 front, arm_stalled 0.11-0.16 rad off), or rose to the
+        // bar, or turned a roll through its +-pi wrap (6.28 rad off).
+        Case{"C-3 front", 20501, "hardware_like"}, Case{"C-3 front", 20502, "hardware_like"},
+        Case{"C-3 front", 20503, "hardware_like"}, Case{"C-3 left", 20602, "hardware_like"},
+        Case{"C-3 left", 20603, "hardware_like"}, Case{"C-3 back", 20402, "ideal"},
+        Case{"C-3 back", 20403, "hardware_like"},
+        // The tag cut off at the bottom of the image after centring:
+        // target_lost in the first locate, every attempt (C-4 drew C-1 near).
+        Case{"C-1 near", 20003, "hardware_like"}, Case{"C-4", 20803, "ideal"}),
+    [](const auto& info) {
+      std::string n = std::string(info.param.scenario) + "_" + std::to_string(info.param.seed) +
+                      "_" + info.param.noise;
+      for (char& ch : n)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return n;
+    });
 
 // C-1 near, hardware_like, seed 20001: after centring, the marker was in
 // view and the tag's lower edge out of the image; all four attempts failed
