@@ -7,11 +7,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "app/evaluator.hpp"
 #include "app/interrupt_guard.hpp"
 #include "app/mission_run.hpp"
 #include "app/results.hpp"
+#include "app/safety_envelope.hpp"
 #include "executive/loader.hpp"
 #include "executive/trace.hpp"
 #include "executive/value.hpp"
@@ -108,7 +110,9 @@ int run_hardware_mission(const HardwareRunOptions& o) {
     const bool dead = why.rfind("module_dead", 0) == 0;
     return fail_input(dead ? "module_dead" : "hardware_error", why, 1);
   }
-  context.bind(*robot, target);
+  // The safety envelope (app/safety_envelope.hpp) on this backend too.
+  SafetyEnvelope safe(*robot, safety_limits_of(tree));
+  context.bind(safe, target);
   WallClock clock(*robot);
   tree.set_clock(&clock);
 
@@ -162,6 +166,21 @@ int run_hardware_mission(const HardwareRunOptions& o) {
         summary.interrupted = true;
         break;
       }
+      for (const auto& e : safe.take_events())
+        if (trace)
+          trace_file << fmt::format(
+              "{{\"t\":{},\"node\":\"/safety/{}\",\"status\":\"{}\",\"safety\":{}}}\n",
+              exec::format_double(e.t_s), e.guard, e.stop ? "FAILURE" : "RUNNING",
+              nlohmann::json(e.cause).dump());
+      if (safe.stopped()) {
+        tree.halt();
+        const double until = robot->now() + 60;
+        while (!safe.at_rest() && robot->now() < until && !interrupt.requested()) safe.wait(tick);
+        status = exec::Status::kFailure;
+        const std::string why = safe.stop_reason();
+        reason = {"safety_stop: " + why.substr(0, why.find(':')), why, ""};
+        break;
+      }
       if (!robot->health().ok) {
         tree.halt();
         stop_safe();
@@ -176,7 +195,7 @@ int run_hardware_mission(const HardwareRunOptions& o) {
                   ""};
         break;
       }
-      robot->wait(tick);
+      safe.wait(tick);
       record();
     }
     if (status == exec::Status::kFailure && reason.empty()) reason = tree.root().failure();

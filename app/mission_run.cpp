@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
 
@@ -16,6 +17,7 @@
 #include "app/interrupt_guard.hpp"
 #include "app/provenance.hpp"
 #include "app/results.hpp"
+#include "app/safety_envelope.hpp"
 #include "app/scenario.hpp"
 #include "executive/builtin_nodes.hpp"
 #include "executive/loader.hpp"
@@ -85,7 +87,22 @@ exec::Registry make_robot_registry(skills::SkillContext& context) {
   exec::Registry registry;
   exec::register_builtin_nodes(registry);
   skills::register_skill_nodes(registry, context);
+  register_safety_limits(registry);
   return registry;
+}
+
+void register_safety_limits(exec::Registry& registry) {
+  const SafetyLimits defaults;
+  for (const SafetyLimitField& f : safety_limit_fields())
+    registry.add_safety_limit({f.name, defaults.*f.member, f.meaning});
+}
+
+SafetyLimits safety_limits_of(const exec::Tree& tree) {
+  SafetyLimits limits;
+  for (const SafetyLimitField& f : safety_limit_fields())
+    if (auto it = tree.safety_limits.find(f.name); it != tree.safety_limits.end())
+      limits.*f.member = it->second;
+  return limits;
 }
 
 bool mission_uses_robot(const std::string& mission_path) {
@@ -144,12 +161,16 @@ class RunRecord {
   bool writes() const { return !out_.empty(); }
   std::string path(const char* file) const { return (fs::path(out_) / file).string(); }
 
-  // False (and a message) when --out cannot be created.
+  // False (and a message) when --out cannot be created. A folder that
+  // holds an older run's results is cleared of them first.
   bool create_out_dir() const {
     if (!writes()) return true;
     std::error_code ec;
     fs::create_directories(out_, ec);
-    if (!ec) return true;
+    if (!ec) {
+      clear_run_outputs(out_);
+      return true;
+    }
     std::cerr << "dock6d run: cannot create --out " << out_ << ": " << ec.message() << "\n";
     return false;
   }
@@ -295,6 +316,7 @@ struct MissionOutcome {
   exec::Status status = exec::Status::kRunning;
   exec::FailureReason reason;
   bool interrupted = false;
+  bool safety_stop = false;  // the safety envelope stopped the robot
 };
 
 // Step 4: ticks the tree on the robot's clock until it is done, times out
@@ -304,7 +326,7 @@ struct MissionOutcome {
 // while it runs. Throws what the tree or the world throws.
 class MissionLoop {
  public:
-  MissionLoop(exec::Tree& tree, FaultyRobot& robot, world::sim::SimWorld& world,
+  MissionLoop(exec::Tree& tree, SafetyEnvelope& robot, world::sim::SimWorld& world,
               const FaultPlan& faults, Evaluator& evaluator, RunOutputs& outputs,
               const skills::SkillContext& context, double telemetry_period_s)
       : tree_(tree),
@@ -331,6 +353,8 @@ class MissionLoop {
     MissionOutcome out;
     while (true) {
       out.status = tree_.tick();
+      log_interventions();
+      if (robot_.stopped()) return safety_stop(interrupt);
       if (exec::is_done(out.status)) return out;
       if (interrupt.requested()) {
         out.interrupted = true;
@@ -351,6 +375,51 @@ class MissionLoop {
     }
   }
 
+  // The envelope stopped the robot: the tree is halted, the abort (the arm
+  // back the way it came, the wheel to rest) runs to its end or for
+  // kAbortLimitS, and the run fails `safety_stop: <guard>`.
+  MissionOutcome safety_stop(const InterruptGuard& interrupt) {
+    static constexpr double kAbortLimitS = 60;
+    tree_.halt();
+    const double until = robot_.now() + kAbortLimitS;
+    while (!robot_.at_rest() && robot_.now() < until && !interrupt.requested()) step_one_tick();
+    log_interventions();
+    MissionOutcome out;
+    out.status = exec::Status::kFailure;
+    out.safety_stop = true;
+    const std::string reason = robot_.stop_reason();
+    const std::string guard = reason.substr(0, reason.find(':'));
+    out.reason = {std::string(exec::codes::kSafetyStop) + ": " + guard,
+                  reason.substr(reason.find(':') + 2) +
+                      (robot_.at_rest() ? "; the arm retracted and the wheel at rest"
+                                        : "; the abort did not finish"),
+                  ""};
+    return out;
+  }
+
+  // The envelope's interventions as trace lines of their own (node
+  // /safety/<guard>): RUNNING for one the run goes on after, FAILURE
+  // safety_stop for the stop.
+  void log_interventions() {
+    for (const SafetyEnvelope::Event& e : robot_.take_events()) {
+      if (!quiet_) std::cerr << fmt::format("[{:.2f} s] safety {}: {}\n", e.t_s, e.guard, e.cause);
+      if (!outputs_.trace) continue;
+      const std::string node = "/safety/" + e.guard;
+      const nlohmann::json cause = e.cause;
+      outputs_.trace->write_line(
+          e.stop
+              ? fmt::format(
+                    R"({{"t":{},"node":"{}","status":"FAILURE","reason":{{"code":"{}","message":{},"node":"{}"}}}})",
+                    exec::format_double(e.t_s), node, exec::codes::kSafetyStop, cause.dump(), node)
+              : fmt::format(R"({{"t":{},"node":"{}","status":"RUNNING","safety":{}}})",
+                            exec::format_double(e.t_s), node, cause.dump()));
+    }
+  }
+
+ public:
+  void set_quiet(bool quiet) { quiet_ = quiet; }
+
+ private:
   // Steps the world one tick, observing ground truth at a few ms.
   void step_one_tick() {
     const double until = robot_.now() + tick_s_;
@@ -387,7 +456,7 @@ class MissionLoop {
   }
 
   exec::Tree& tree_;
-  FaultyRobot& robot_;
+  SafetyEnvelope& robot_;
   world::sim::SimWorld& world_;
   const FaultPlan& faults_;
   Evaluator& evaluator_;
@@ -396,6 +465,7 @@ class MissionLoop {
   const double tick_s_;
   const double telemetry_period_s_;
   double next_telemetry_s_ = 0;
+  bool quiet_ = false;
 };
 
 // Step 5: the verdict. A mission that ends in SUCCESS succeeds only if
@@ -458,7 +528,10 @@ int run_robot_mission(const MissionRunOptions& o) {
     record.summary.tree_hash = tree_hash(tree.root());
 
     const std::unique_ptr<world::sim::SimWorld> world = build_world(in.world_options);
-    FaultyRobot robot(*world, *world, in.faults);
+    FaultyRobot faulty(*world, *world, in.faults);
+    // The safety envelope sits below the skills, above the (faulty) robot:
+    // what a fault breaks, the envelope sees as hardware would show it.
+    SafetyEnvelope robot(faulty, safety_limits_of(tree));
     context.bind(robot, target_info(in.world_options.target_module));
     RobotClock clock(robot);
     tree.set_clock(&clock);
@@ -472,6 +545,7 @@ int run_robot_mission(const MissionRunOptions& o) {
     try {
       MissionLoop loop(tree, robot, *world, in.faults, evaluator, outputs, context,
                        o.telemetry_period_s);
+      loop.set_quiet(o.quiet);
       outcome = loop.run(std::min(in.scenario.time_limit_s, tree.max_time_s));
     } catch (const std::exception& e) {
       return record.error(e, world->now());

@@ -18,8 +18,10 @@
 #include <optional>
 #include <string>
 
+#include "app/safety_envelope.hpp"
 #include "app/scenario.hpp"
 #include "executive/registry.hpp"
+#include "executive/tree.hpp"
 #include "skills/skill_context.hpp"
 #include "world/sim/world_options.hpp"
 
@@ -43,6 +45,12 @@ struct MissionRunOptions {
 // The registry `dock6d run` uses: built-in nodes and skill nodes bound to
 // `context`.
 exec::Registry make_robot_registry(skills::SkillContext& context);
+
+// Declares the safety envelope's limits (app/safety_envelope.hpp) as the
+// names a mission may set under `safety:`, with their defaults.
+void register_safety_limits(exec::Registry& registry);
+// The limits a loaded mission sets, the defaults for the rest.
+SafetyLimits safety_limits_of(const exec::Tree& tree);
 
 // True if the mission file names any skill node type (then it needs the
 // robot world). Unreadable files answer false (the loader reports them).

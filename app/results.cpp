@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -216,10 +217,25 @@ void TelemetryWriter::row(double t_s, double rig_angle_rad, double wheel_speed_r
   out_ << ',' << (std::isinf(blob_error_px) ? std::string("inf") : number(blob_error_px, 2));
   for (int i = 0; i < 3; ++i) out_ << ',' << number(dock_offset_m[i] * 1000, 2);
   out_ << '\n';
+  out_.flush();  // a killed run leaves its telemetry complete to then
 }
 
 void TelemetryWriter::close() {
   if (out_.is_open()) out_.close();
+}
+
+const std::vector<std::string>& run_output_files() {
+  static const std::vector<std::string> files = {"summary.json",  "summary.json.tmp", "trace.jsonl",
+                                                 "telemetry.csv", "counts.jsonl",     "tree.txt",
+                                                 "video.mp4"};
+  return files;
+}
+
+void clear_run_outputs(const std::string& dir) {
+  for (const auto& f : run_output_files()) {
+    std::error_code ec;
+    std::filesystem::remove(std::filesystem::path(dir) / f, ec);
+  }
 }
 
 std::string csv_field(const std::string& s) {

@@ -105,6 +105,12 @@ std::vector<TableRow> table_rows(const std::vector<RunSummary>& runs);
 std::string summary_markdown(const std::string& title, const std::string& command,
                              const std::vector<RunSummary>& runs);
 
+// The files a run writes into --out (summary.json's temporary too).
+const std::vector<std::string>& run_output_files();
+// Removes them from `dir` (a run into a folder that holds an older run's
+// results starts clean: no old trace beside a new summary). Other files stay.
+void clear_run_outputs(const std::string& dir);
+
 // A CSV field, quoted when it must be.
 std::string csv_field(const std::string& s);
 

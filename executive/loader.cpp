@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -178,6 +179,7 @@ class Loader {
       scope.bb = &tree->blackboard();
       std::string mission;
       std::unique_ptr<Node> root = load_file(doc, scope, "", 0, &mission, tree.get());
+      if (root) check_named_codes();
       if (root && diagnostics_.empty()) {
         tree->set_mission(mission);
         tree->set_root(std::move(root));
@@ -230,8 +232,8 @@ class Loader {
                         describe(doc)));
       return nullptr;
     }
-    static const std::vector<std::string> kKeys = {"mission", "description",   "blackboard",
-                                                   "tree",    "tick_period_s", "max_time_s"};
+    static const std::vector<std::string> kKeys = {
+        "mission", "description", "blackboard", "tree", "tick_period_s", "max_time_s", "safety"};
     YAML::Node tree_yaml = undefined(), blackboard = undefined();
     bool have_mission = false;
     std::set<std::string> seen;
@@ -258,6 +260,8 @@ class Loader {
         blackboard = v;
       } else if (key == "tree") {
         tree_yaml = v;
+      } else if (key == "safety") {
+        load_safety(v, km, s, tree);
       } else if (key == "tick_period_s" || key == "max_time_s") {
         double d = 0;
         if (!ValueTraits<double>::parse(v, d) || d <= 0) {
@@ -281,6 +285,37 @@ class Loader {
     auto root = build(tree_yaml, s, path_prefix, "", depth, mark(doc, top));
     check_reads(s);
     return root;
+  }
+
+  // safety: {limit: number, ...}: the robot's safety limits this mission
+  // sets (Registry::safety_limits() names them; none declared: any name).
+  void load_safety(const YAML::Node& v, const YAML::Mark& km, Scope& s, Tree* tree) {
+    if (!v.IsMap()) {
+      error(s, mark(v, km),
+            fmt::format("safety: must be a mapping, got {} (expected limit: number pairs)",
+                        describe(v)));
+      return;
+    }
+    std::vector<std::string> names;
+    for (const auto& l : registry_.safety_limits()) names.push_back(l.name);
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
+      const YAML::Mark nm = mark(it->first, v.Mark());
+      if (!names.empty() && std::find(names.begin(), names.end(), name) == names.end()) {
+        error(s, nm,
+              fmt::format("unknown safety limit {} (expected one of: {}{})", quote(name),
+                          join(names), suggest(name, names)));
+        continue;
+      }
+      double d = 0;
+      if (!ValueTraits<double>::parse(it->second, d) || d < 0) {
+        error(s, mark(it->second, nm),
+              fmt::format("safety limit '{}' has a bad value {} (expected a number >= 0)", name,
+                          describe(it->second)));
+        continue;
+      }
+      if (tree) tree->safety_limits[name] = d;
+    }
   }
 
   void load_blackboard(const YAML::Node& bb, Scope& s) {
@@ -471,6 +506,7 @@ class Loader {
     std::string summary;
     bool ok = load_params(*type, parts, s, args, label, summary) && parts.ok;
     ok = fill_defaults(*type, parts, s, km, args) && ok;
+    note_returned_code(*type, args);
     args.label = label + suffix;
     args.path = parent_path + "/" + args.label;
     ok = load_children(*type, parts, s, args, depth, km) && ok;
@@ -878,6 +914,7 @@ class Loader {
         ok = false;
         continue;
       }
+      if (code != "failure") named_codes_.push_back({s.file, cm, code, "recovery"});
       auto c = build(it->second, s, args.path, fmt::format("[{}]", code), depth + 1, cm);
       if (!c) ok = false;
       args.children.push_back(std::move(c));
@@ -967,6 +1004,9 @@ class Loader {
               ok = false;
               continue;
             }
+            if (outcome != "success" && outcome != "failure")
+              named_codes_.push_back(
+                  {s.file, mark(t->first, on.Mark()), outcome, "outcome of state '" + name + "'"});
             transitions[outcome] = t->second.Scalar();
             targets.emplace_back(t->second, mark(t->second, on.Mark()));
           }
@@ -1120,6 +1160,47 @@ class Loader {
     args.scope = std::move(scope_bb);
     return ok;
   }
+
+  // The code a `fail`-like node fails with (NodeType::returns_param): a
+  // literal is a code this mission may name; a reference could be any.
+  void note_returned_code(const NodeType& type, const NodeArgs& args) {
+    if (type.code_param().empty()) return;
+    const auto it = args.params.find(type.code_param());
+    if (it == args.params.end()) return;
+    if (it->second.is_reference()) {
+      any_mission_code_ = true;
+    } else if (const auto* code = it->second.literal.get_if<std::string>()) {
+      mission_codes_.insert(*code);
+    }
+  }
+
+  // Every code named in `on:` must be one some node can return: the
+  // registry's list (Registry::failure_codes()) or a literal of a `fail`
+  // node in the mission. A misspelt code would name a recovery that never runs.
+  void check_named_codes() {
+    if (any_mission_code_ || registry_.any_code()) return;
+    std::vector<std::string> known = registry_.failure_codes();
+    known.insert(known.end(), mission_codes_.begin(), mission_codes_.end());
+    for (const NamedCode& n : named_codes_) {
+      if (std::find(known.begin(), known.end(), n.code) != known.end()) continue;
+      Scope where;
+      where.file = n.file;
+      const std::string hint = suggest(n.code, known);
+      error(where, n.mark,
+            fmt::format("unknown failure code '{}' in {} (expected a code a node can return{})",
+                        n.code, n.where, hint.empty() ? ", see dock6d nodes" : hint));
+    }
+  }
+
+  struct NamedCode {
+    std::string file;
+    YAML::Mark mark;
+    std::string code;
+    std::string where;  // "recovery", "outcome of state 's'"
+  };
+  std::vector<NamedCode> named_codes_;
+  std::set<std::string> mission_codes_;
+  bool any_mission_code_ = false;
 
   const Registry& registry_;
   LoadOptions options_;

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <set>
 #include <stdexcept>
 
 namespace dock6d::exec {
@@ -93,6 +94,19 @@ NodeType& NodeType::one_of(std::vector<std::string> choices) {
     return !s || std::find(choices.begin(), choices.end(), *s) != choices.end();
   });
 }
+NodeType& NodeType::returns(std::vector<std::string> codes) {
+  for (auto& c : codes) codes_.push_back(std::move(c));
+  return *this;
+}
+NodeType& NodeType::returns_param(std::string param) {
+  code_param_ = std::move(param);
+  return *this;
+}
+NodeType& NodeType::returns_any_code() {
+  any_code_ = true;
+  return *this;
+}
+
 NodeType& NodeType::snake_case() {
   return check("a snake_case code like target_lost", [](const Value& v) {
     auto* s = v.get_if<std::string>();
@@ -160,6 +174,19 @@ std::vector<std::string> Registry::names() const {
   std::vector<std::string> out;
   for (const auto& [n, t] : types_) out.push_back(n);
   return out;
+}
+
+std::vector<std::string> Registry::failure_codes() const {
+  std::set<std::string> all;
+  for (const auto& g : general_failure_codes()) all.insert(std::string(g.code));
+  for (const auto& [n, t] : types_) all.insert(t.codes().begin(), t.codes().end());
+  return {all.begin(), all.end()};
+}
+
+bool Registry::any_code() const {
+  for (const auto& [n, t] : types_)
+    if (t.any_code()) return true;
+  return false;
 }
 
 std::string describe_param(const ParamSpec& p) {

@@ -88,6 +88,16 @@ class NodeType {
   NodeType& snake_case();  // a failure-code-like identifier: [a-z][a-z0-9_]*
   NodeType& check(std::string expected, std::function<bool(const Value&)> ok);
 
+  // The failure codes a node of this type returns itself (what a mission's
+  // `on:` may name, `dock6d nodes` lists). Controls and decorators pass their
+  // children's codes on and declare only the ones they make.
+  NodeType& returns(std::vector<std::string> codes);
+  // The node fails with the literal value of its parameter `param` as the
+  // code (`fail`): a mission may name that value in `on:`.
+  NodeType& returns_param(std::string param);
+  // A scripted test double: it may fail with any code.
+  NodeType& returns_any_code();
+
   NodeType& shape(Shape s);
   // Number of children (kChildren), inclusive.
   NodeType& children(int min, int max = kUnbounded);
@@ -108,6 +118,9 @@ class NodeType {
   int min_children() const { return min_children_; }
   int max_children() const { return max_children_; }
   const Factory& get_factory() const { return factory_; }
+  const std::vector<std::string>& codes() const { return codes_; }
+  const std::string& code_param() const { return code_param_; }
+  bool any_code() const { return any_code_; }
 
  private:
   NodeType& add_param(std::string name, const ValueType& type, std::string meaning, bool required,
@@ -122,10 +135,24 @@ class NodeType {
   int min_children_ = 0;
   int max_children_ = 0;
   Factory factory_;
+  std::vector<std::string> codes_;
+  std::string code_param_;
+  bool any_code_ = false;
+};
+
+// A limit of the robot's safety envelope a mission may set under `safety:`
+// (declared by the program that drives a robot; the executive only checks
+// the names and keeps the numbers, Tree::safety_limits).
+struct SafetyLimitDecl {
+  std::string name;
+  double default_value = 0;
+  std::string meaning;
 };
 
 class Registry {
  public:
+  void add_safety_limit(SafetyLimitDecl limit) { safety_limits_.push_back(std::move(limit)); }
+  const std::vector<SafetyLimitDecl>& safety_limits() const { return safety_limits_; }
   // Adds a type; throws std::logic_error if the name is taken or it has no factory.
   void add(NodeType type);
   const NodeType* find(std::string_view name) const;
@@ -134,9 +161,16 @@ class Registry {
   // All types sorted by name.
   std::vector<const NodeType*> types() const;
   std::vector<std::string> names() const;
+  // The registered list of failure codes a mission may name in `on:`:
+  // every code a node type declares (NodeType::returns) and the general
+  // ones (status.hpp general_failure_codes()), sorted, each once.
+  std::vector<std::string> failure_codes() const;
+  // True when a registered type may return any code (a test double).
+  bool any_code() const;
 
  private:
   std::map<std::string, NodeType, std::less<>> types_;
+  std::vector<SafetyLimitDecl> safety_limits_;
 };
 
 // Text of a parameter's type, default and checks, as `dock6d nodes` shows it:

@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace dock6d::exec {
 
@@ -79,6 +80,21 @@ inline constexpr std::string_view kStateMachineLimit = "state_machine_limit";
 inline constexpr std::string_view kMissionTimeout = "mission_timeout";
 inline constexpr std::string_view kCancelled = "cancelled";
 inline constexpr std::string_view kPreconditionFailed = "precondition_failed";
+inline constexpr std::string_view kInterrupted = "interrupted";
+inline constexpr std::string_view kSafetyStop = "safety_stop";
+inline constexpr std::string_view kModuleDead = "module_dead";
+inline constexpr std::string_view kStateMachineFailure = "state_machine_failure";
 }  // namespace codes
+
+// A failure code that belongs to no one node type: what any node, every
+// condition, the tree or the run itself (`dock6d run`) fails with. With the
+// codes each node type declares (NodeType::returns) they make the list a
+// mission's `on:` may name (Registry::failure_codes()).
+struct GeneralFailureCode {
+  std::string_view code;
+  std::string_view from;     // who fails with it
+  std::string_view meaning;  // when
+};
+const std::vector<GeneralFailureCode>& general_failure_codes();
 
 }  // namespace dock6d::exec

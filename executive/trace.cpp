@@ -28,7 +28,15 @@ void JsonlTraceWriter::on_event(const TraceEvent& event) { *out_ << trace_json(e
 
 JsonlTraceFile::JsonlTraceFile(const std::string& path) : out_(path, std::ios::trunc) {}
 
-void JsonlTraceFile::on_event(const TraceEvent& event) { out_ << trace_json(event) << '\n'; }
+void JsonlTraceFile::on_event(const TraceEvent& event) {
+  out_ << trace_json(event) << '\n';
+  out_.flush();
+}
+
+void JsonlTraceFile::write_line(const std::string& json) {
+  out_ << json << '\n';
+  out_.flush();
+}
 
 void TraceRecorder::on_event(const TraceEvent& e) {
   Entry entry{e.t_s, e.node->path(), e.status, e.halted, {}};

@@ -33,12 +33,16 @@ class JsonlTraceWriter final : public TraceSink {
   std::ostream* out_;
 };
 
-// Writes the JSON lines to a file (truncated when opened).
+// Writes the JSON lines to a file (truncated when opened), each flushed as
+// it is written: a run that is killed leaves its trace complete to then.
 class JsonlTraceFile final : public TraceSink {
  public:
   explicit JsonlTraceFile(const std::string& path);
   bool is_open() const { return out_.is_open(); }
   void on_event(const TraceEvent& event) override;
+  // A line of the run loop itself (not a node of the tree), e.g. a safety
+  // intervention: a JSON object with at least t, node and status.
+  void write_line(const std::string& json);
 
  private:
   std::ofstream out_;

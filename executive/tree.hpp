@@ -12,6 +12,7 @@
 // step, stepping the world in between.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 
@@ -43,6 +44,9 @@ class Tree {
   // From the mission file: `tick_period_s` (default 0.05) and `max_time_s` (default 600).
   double tick_period_s = 0.05;
   double max_time_s = 600.0;
+  // From `safety:`: the robot's safety limits the mission sets, by name
+  // (the run that drives a robot reads them; the executive only keeps them).
+  std::map<std::string, double> safety_limits;
 
   void set_root(std::unique_ptr<Node> root) { root_ = std::move(root); }
   void set_mission(std::string mission) { mission_ = std::move(mission); }

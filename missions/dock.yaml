@@ -13,8 +13,28 @@ tick_period_s: 0.02
 max_time_s: 900
 tree:
   sequence:
-    - retry:
-        attempts: 4
+    # Recovery by cause (the failure codes `dock6d nodes` lists): each
+    # recovery says why and the attempt runs again from the top, which
+    # backs the arm out along the last path (stow), searches, centres,
+    # locates and plans afresh; 3 recoveries at most (4 attempts).
+    - recover:
+        attempts: 3
+        on:
+          # The marker or tag left the view (centring, locating), or the rig
+          # drifted under the transit (target_in_view): search again.
+          target_lost: {log: {message: "target lost: back out and search again", level: warn}}
+          check_failed: {log: {message: "the target drifted: back out and search again", level: warn}}
+          # The latch missed (dock has backed out to the pre-dock pose): back
+          # off along the path and try again from a fresh sighting.
+          dock_miss: {log: {message: "latch missed: back off and try again", level: warn}}
+          # No plan reaches the located dock: centre the marker again and
+          # re-plan from a new sighting.
+          ik_unreachable: {log: {message: "out of reach: re-centre and re-plan", level: warn}}
+          # A module stopped answering: moving on would drive a dead arm;
+          # stop here, safe (the arm holds).
+          module_dead: {fail: {code: module_dead, message: "a module is dead: stopped safe"}}
+          # Anything else (a stalled arm, a slow move, no marker): try again.
+          failure: {log: {message: "attempt failed: try again", level: warn}}
         child:
           sequence:
             - stow: {path: "{path}"}

@@ -40,6 +40,8 @@ inline constexpr const char* kLiftFailed = "lift_failed";
 inline constexpr const char* kTimeout = "timeout";
 inline constexpr const char* kAggregateFailed = "aggregate_failed";
 inline constexpr const char* kArmStalled = "arm_stalled";
+inline constexpr const char* kMarkerNotFound = "marker_not_found";
+inline constexpr const char* kModuleDead = "module_dead";
 }  // namespace codes
 
 // `context` must outlive every tree built from the registry.

@@ -277,7 +277,7 @@ class StateMachine final : public Node {
       state.halt();
       if (target == "SUCCESS" || (target.empty() && s == Status::kSuccess)) return Status::kSuccess;
       if (s == Status::kFailure) return fail(reason);
-      return fail("state_machine_failure",
+      return fail(codes::kStateMachineFailure,
                   fmt::format("state '{}' succeeded and maps to FAILURE", names_[current_]));
     }
     state.halt();
@@ -366,6 +366,8 @@ void register_control_nodes(Registry& r) {
                         "bound on transitions per run (then FAILURE "
                         "state_machine_limit)")
             .at_least(1)
+            .returns(
+                {std::string(codes::kStateMachineFailure), std::string(codes::kStateMachineLimit)})
             .shape(Shape::kStates)
             .make<StateMachine>());
 }

@@ -275,6 +275,7 @@ void register_decorator_nodes(Registry& r) {
                  "Fails with code timeout (halting the child) after timeout_s of mission time")
             .input<double>("timeout_s", "seconds of the tree's clock")
             .greater_than(0)
+            .returns({std::string(codes::kTimeout)})
             .make<Timeout>());
   r.add(NodeType("delay", NodeKind::kDecorator,
                  "RUNNING for delay_s of mission time, then runs the child")
@@ -291,11 +292,13 @@ void register_decorator_nodes(Registry& r) {
             .make<KeepRunningUntilFailure>());
   r.add(NodeType("inverter", NodeKind::kDecorator,
                  "SUCCESS <-> FAILURE (code inverted); RUNNING unchanged")
+            .returns({std::string(codes::kInverted)})
             .make<Mapper<Map::kInvert>>());
   r.add(NodeType("force_success", NodeKind::kDecorator, "Turns the child's FAILURE into SUCCESS")
             .make<Mapper<Map::kForceSuccess>>());
   r.add(NodeType("force_failure", NodeKind::kDecorator,
                  "Turns the child's SUCCESS into FAILURE (code forced_failure)")
+            .returns({std::string(codes::kForcedFailure)})
             .make<Mapper<Map::kForceFailure>>());
   r.add(NodeType("recover", NodeKind::kDecorator,
                  "On a failure code listed under on:, runs that recovery subtree then the child "

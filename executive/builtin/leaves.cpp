@@ -213,6 +213,7 @@ void register_leaf_nodes(Registry& r) {
             .input<std::string>("code", "failure code")
             .snake_case()
             .input<std::string>("message", "", "failure message")
+            .returns_param("code")
             .make<Fail>());
 }
 

@@ -43,7 +43,9 @@ class Aggregate final : public ArmAction {
                    "its orientation, roll pitch yaw (arm-base frame)")
             .param("speed_rad_s", &O::speed_rad_s, "joint speed", above(0))
             .param("move", &O::move, "false: only aggregate")
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc);
+            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
+            .returns({codes::kAggregateFailed, codes::kIkUnreachable, codes::kLiftFailed,
+                      codes::kArmStalled});
     return d;
   }
 

@@ -72,7 +72,8 @@ class Center final : public RobotAction {
             .param("pd_sign", member(&O::pd, &PdCentringOptions::sign),
                    "pd: +1 if more wheel speed moves the marker to +x")
             .param("timeout_s", &O::timeout_s, "fail with code not_centred after this long",
-                   above(0));
+                   above(0))
+            .returns({codes::kTargetLost, codes::kNotCentred});
     return d;
   }
 

@@ -61,7 +61,8 @@ class Dock final : public ArmAction {
                    "no contact at the end of the approach: on down the axis this much further "
                    "until the docks touch (the pecks of the search go as deep); 0: no further",
                    at_least(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc);
+            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
+            .returns({codes::kDockMiss, codes::kTimeout});
     return d;
   }
 

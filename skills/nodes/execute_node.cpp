@@ -30,7 +30,8 @@ class Execute final : public ArmAction {
             "Follows the path's transit to the pre-dock pose (halted: the arm holds where it is)")
             .input<DockPath>("path", "the path from plan_dock")
             .with(arm_move<O>(&O::move, "joint speed (largest joint), smooth starts and stops"))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc);
+            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
+            .returns({codes::kIkUnreachable, codes::kTimeout, codes::kArmStalled});
     return d;
   }
 

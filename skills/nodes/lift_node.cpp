@@ -37,7 +37,8 @@ class Lift final : public ArmAction {
             .param("height_m", &O::height_m, "how far up", above(0))
             .param("speed_rad_s", &O::speed_rad_s, "joint speed", above(0))
             .param("hold_s", &O::hold_s, "hold it there this long", at_least(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc);
+            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
+            .returns({codes::kLiftFailed});
     return d;
   }
 

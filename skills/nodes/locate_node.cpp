@@ -45,7 +45,8 @@ class Locate final : public RobotAction {
             .param("fit_aspect", &O::fit_aspect,
                    "fit the camera's pixel aspect (fx / fy) to the sightings' tag corners and "
                    "locate with it (a 1 % aspect error tilts an oblique tag's pose by 2 deg; "
-                   "skills/vision/tag_aspect.hpp)");
+                   "skills/vision/tag_aspect.hpp)")
+            .returns({codes::kTargetLost});
     return d;
   }
 

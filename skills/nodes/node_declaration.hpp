@@ -121,6 +121,12 @@ class Declaration final : public NodeDeclaration {
     return *this;
   }
 
+  // The failure codes the node returns (what a mission's `on:` may name).
+  Declaration& returns(std::vector<std::string> codes) {
+    type_.returns(std::move(codes));
+    return *this;
+  }
+
   // The input declared last need not be given (the node tests NodeArgs::has()).
   Declaration& optional() {
     type_.optional();

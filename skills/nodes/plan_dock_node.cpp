@@ -101,7 +101,8 @@ class PlanDock final : public exec::SyncActionNode {
             .param("lift_check_m", member(&O::path, &DockPathOptions::lift_check_m),
                    "prefer dock configurations the docked pair can be lifted this far from with "
                    "the proximal joints (0: no check)",
-                   at_least(0));
+                   at_least(0))
+            .returns({codes::kIkUnreachable});
     return d;
   }
 

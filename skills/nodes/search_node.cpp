@@ -44,7 +44,8 @@ class Search final : public RobotAction {
                    "the ramp rate is not halved below this", above(0))
             .param("timeout_s", &O::timeout_s, "fail with code timeout after this long", above(0))
             .param("confirm_frames", &O::confirm_frames, "frames in a row with the marker seen",
-                   at_least(1));
+                   at_least(1))
+            .returns({codes::kMarkerNotFound});
     return d;
   }
 
@@ -73,7 +74,7 @@ class Search final : public RobotAction {
     if (frames_ < o_.confirm_frames + 1 && elapsed() < 1.0) return Status::kRunning;
     if (elapsed() > o_.timeout_s)
       return fail(
-          codes::kTimeout,
+          codes::kMarkerNotFound,
           fmt::format(
               "marker not seen in {} s of search ({} jumps, ramps at {:.1f} rad/s^2 by the end)",
               o_.timeout_s, controller_.jumps(), controller_.ramp_rate_rad_s2()));

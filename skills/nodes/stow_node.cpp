@@ -42,7 +42,8 @@ class Stow final : public ArmAction {
                 "the last dock path (e.g. \"{path}\"): when the arm is on it, back out along it "
                 "the way it came, then home (the first attempt has none yet)")
             .optional()
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc);
+            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
+            .returns({codes::kArmStalled});
     return d;
   }
 

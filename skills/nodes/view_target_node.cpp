@@ -62,7 +62,8 @@ class ViewTarget final : public ArmAction {
                    "a view pose farther than this (joint-space norm) from the dock configuration "
                    "is not worth the move: the arm stays where it is",
                    above(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc);
+            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
+            .returns({codes::kIkUnreachable, codes::kTimeout, codes::kArmStalled});
     return d;
   }
 

@@ -2,13 +2,27 @@
 // skill node. State names and blackboard keys that spell a skill ("search",
 // "dock") must not make an executive-only mission a robot mission (they
 // did while the check read every YAML key as a node type).
+//
+// Nothing lost: a robot run stopped by SIGTERM, or killed outright, leaves
+// summary.json, trace.jsonl and telemetry.csv whole up to that moment (a
+// child process runs dock6d, the test signals it mid-run).
 #include "app/mission_run.hpp"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
+
+#include "executive/loader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -40,6 +54,169 @@ TEST(MissionKind, DockingMissionsUseTheRobotAndTheExecutiveDemoDoesNot) {
   EXPECT_TRUE(dock6d::tools::mission_uses_robot(kSrc + "/missions/dock.yaml"));
   EXPECT_TRUE(dock6d::tools::mission_uses_robot(kSrc + "/missions/dock_and_aggregate.yaml"));
   EXPECT_FALSE(dock6d::tools::mission_uses_robot(kSrc + "/missions/demo_executive.yaml"));
+}
+
+// Starts `dock6d run missions/dock.yaml --out out` in a child process.
+pid_t start_run(const fs::path& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string mission = kSrc + "/missions/dock.yaml";
+    const std::string dir = out.string();
+    freopen("/dev/null", "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    execl(DOCK6D_BINARY, DOCK6D_BINARY, "run", mission.c_str(), "--out", dir.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+std::vector<std::string> lines_of(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+std::string text_of(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Waits (up to a minute) until the run has written `rows` telemetry rows.
+bool wait_for_rows(const fs::path& out, std::size_t rows) {
+  for (int i = 0; i < 1200; ++i) {
+    if (lines_of(out / "telemetry.csv").size() > rows) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+// Every trace line a whole JSON object with t, node and status; the file ends in a newline.
+void expect_whole_trace(const fs::path& trace) {
+  const std::string text = text_of(trace);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');
+  for (const auto& l : lines_of(trace)) {
+    const auto j = nlohmann::json::parse(l, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << l;
+    EXPECT_TRUE(j.contains("t") && j.contains("node") && j.contains("status")) << l;
+  }
+}
+
+// Every telemetry row has the header's number of fields; the file ends in a newline.
+void expect_whole_telemetry(const fs::path& csv) {
+  const std::string text = text_of(csv);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');
+  const auto rows = lines_of(csv);
+  ASSERT_GT(rows.size(), 1u);
+  const auto fields = [](const std::string& l) { return std::count(l.begin(), l.end(), ','); };
+  for (const auto& r : rows) EXPECT_EQ(fields(r), fields(rows[0])) << r;
+}
+
+TEST(NothingLost, SigtermMidRunEndsItInterruptedWithEveryFileWhole) {
+  const fs::path out = fs::temp_directory_path() / ("dock6d_sigterm_" + std::to_string(getpid()));
+  fs::remove_all(out);
+  const pid_t pid = start_run(out);
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(wait_for_rows(out, 40)) << "the run wrote no telemetry";  // 2 s of simulated time
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);  // a failed mission, not a crash
+  const auto summary = nlohmann::json::parse(text_of(out / "summary.json"));
+  EXPECT_EQ(summary["status"], "failure");
+  EXPECT_EQ(summary["failure_reason"], "interrupted");
+  EXPECT_EQ(summary["interrupted"], true);
+  EXPECT_GT(summary["sim_time_s"].get<double>(), 1.9);
+  expect_whole_trace(out / "trace.jsonl");
+  expect_whole_telemetry(out / "telemetry.csv");
+  // The telemetry reaches the moment the run stopped.
+  const auto rows = lines_of(out / "telemetry.csv");
+  EXPECT_NEAR(std::stod(rows.back()), summary["sim_time_s"].get<double>(), 0.1);
+  fs::remove_all(out);
+}
+
+TEST(NothingLost, AKilledRunLeavesAWholeSummaryTraceAndTelemetry) {
+  const fs::path out = fs::temp_directory_path() / ("dock6d_sigkill_" + std::to_string(getpid()));
+  fs::remove_all(out);
+  const pid_t pid = start_run(out);
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(wait_for_rows(out, 40));
+  kill(pid, SIGKILL);  // no chance to write anything more
+  int status = 0;
+  waitpid(pid, &status, 0);
+  // summary.json, written atomically when the scenario was known, says so.
+  const auto summary = nlohmann::json::parse(text_of(out / "summary.json"));
+  EXPECT_EQ(summary["status"], "error");
+  EXPECT_EQ(summary["failure_reason"], "incomplete");
+  EXPECT_FALSE(fs::exists(out / "summary.json.tmp"));
+  expect_whole_trace(out / "trace.jsonl");
+  expect_whole_telemetry(out / "telemetry.csv");
+  fs::remove_all(out);
+}
+
+// A guard that fires ends the run safe and says why: a mission whose rig
+// speed limit the centring's first wheel jump exceeds stops, the wheel is
+// brought to rest, the trace names the guard, the summary the reason.
+TEST(SafetyStop, ARunThatEndsInASafetyStopSaysWhyAndEndsAtRest) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("dock6d_safety_stop_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path mission = dir / "strict.yaml";
+  std::ofstream(mission) << "mission: strict\n"
+                            "safety: {rig_max_speed_rad_s: 0.01}\n"
+                            "tree:\n"
+                            "  sequence:\n"
+                            "    - search: {direction: 1}\n"
+                            "    - center: {mode: jump, delta_px: 12}\n";
+  dock6d::tools::MissionRunOptions o;
+  o.mission = mission.string();
+  o.out = (dir / "out").string();
+  o.quiet = true;
+  EXPECT_EQ(dock6d::tools::run_robot_mission(o), 1);
+  const auto summary = nlohmann::json::parse(text_of(dir / "out" / "summary.json"));
+  EXPECT_EQ(summary["status"], "failure");
+  EXPECT_EQ(summary["failure_reason"], "safety_stop: rig_speed");
+  EXPECT_NE(summary["failure_message"].get<std::string>().find("wheel at rest"), std::string::npos)
+      << summary["failure_message"];
+  bool logged = false;
+  for (const auto& l : lines_of(dir / "out" / "trace.jsonl")) {
+    const auto j = nlohmann::json::parse(l);
+    if (j["node"] == "/safety/rig_speed") {
+      logged = true;
+      EXPECT_EQ(j["status"], "FAILURE");
+      EXPECT_EQ(j["reason"]["code"], "safety_stop");
+    }
+  }
+  EXPECT_TRUE(logged);
+  // Ground truth: the wheel has come to rest by the end.
+  const auto rows = lines_of(dir / "out" / "telemetry.csv");
+  ASSERT_GT(rows.size(), 2u);
+  const std::string& last = rows.back();
+  const auto c1 = last.find(','), c2 = last.find(',', c1 + 1), c3 = last.find(',', c2 + 1);
+  EXPECT_LT(std::abs(std::stod(last.substr(c2 + 1, c3 - c2 - 1))), 0.6) << last;
+  fs::remove_all(dir);
+}
+
+TEST(SafetyStop, AMissionsSafetyKeysAreCheckedByName) {
+  const fs::path file = fs::temp_directory_path() / "dock6d_safety_key.yaml";
+  std::ofstream(file) << "mission: m\nsafety: {rig_max_sped_rad_s: 0.1}\ntree:\n"
+                         "  search: {direction: 1}\n";
+  dock6d::skills::SkillContext context;
+  const auto loaded =
+      dock6d::exec::load_mission_file(file.string(), dock6d::tools::make_robot_registry(context));
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.report().find(":2:10: unknown safety limit 'rig_max_sped_rad_s'"),
+            std::string::npos)
+      << loaded.report();
+  EXPECT_NE(loaded.report().find("did you mean 'rig_max_speed_rad_s'?"), std::string::npos);
+  fs::remove(file);
 }
 
 }  // namespace

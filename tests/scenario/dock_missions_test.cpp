@@ -1,5 +1,5 @@
 // The docking missions' structure, with the skill nodes replaced by scripted
-// stand-ins (executive/testing/harness.hpp): retry by cause, the reactive
+// stand-ins (executive/testing/harness.hpp): recovery by cause, the reactive
 // re-search when the rig drifts (target_in_view fails during execute), and
 // that every skill node type is declared with its parameters.
 #include <gtest/gtest.h>
@@ -79,6 +79,68 @@ TEST(DockMissions, DockMissIsRetriedThenFailsWithItsCode) {
   EXPECT_EQ(r.reason.code, "dock_miss");
   EXPECT_EQ(h.stats("dock").starts, 4);  // retry attempts: 4
   EXPECT_EQ(h.stats("lift").starts, 0);
+}
+
+// How often the recovery for `code` ran (its log node succeeded).
+long recoveries(const MissionHarness& h, const std::string& code) {
+  long n = 0;
+  for (const auto& l : h.trace().lines_for("log[" + code + "]"))
+    if (l.ends_with(" SUCCESS")) ++n;
+  return n;
+}
+
+// Recovery by cause (missions/dock.yaml's recover): each code has its own
+// recovery, which logs why, and the attempt runs again from the top.
+TEST(DockMissions, TargetLostRecoversWithItsOwnRecoveryAndSearchesAgain) {
+  MissionHarness h = make_harness();
+  script_all_success(h);
+  h.script("center", "FAILURE target_lost the marker left the view, SUCCESS");
+  const exec::RunResult r = h.run_file(kDock);
+  EXPECT_EQ(r.status, Status::kSuccess);
+  EXPECT_EQ(recoveries(h, "target_lost"), 1);
+  EXPECT_EQ(recoveries(h, "failure"), 0);
+  EXPECT_EQ(h.stats("search").starts, 2);
+  EXPECT_EQ(h.stats("stow").starts, 2);  // backs out before the new search
+}
+
+TEST(DockMissions, IkUnreachableRecentresAndReplans) {
+  MissionHarness h = make_harness();
+  script_all_success(h);
+  h.script_path("plan_dock", "/sequence/recover[0]/sequence/plan_dock[4]",
+                "FAILURE ik_unreachable no solution, SUCCESS");
+  const exec::RunResult r = h.run_file(kDock);
+  EXPECT_EQ(r.status, Status::kSuccess);
+  EXPECT_EQ(recoveries(h, "ik_unreachable"), 1);
+  EXPECT_EQ(h.stats("center").starts, 2);
+  EXPECT_EQ(h.stats("/sequence/recover[0]/sequence/plan_dock[4]").starts, 2);
+}
+
+TEST(DockMissions, ADriftUnderTheTransitIsTreatedAsTargetLost) {
+  MissionHarness h = make_harness();
+  script_all_success(h);
+  h.script("target_in_view", "SUCCESS x2, FAILURE check_failed, SUCCESS");
+  h.script("execute", "RUNNING x5, SUCCESS");
+  EXPECT_EQ(h.run_file(kDock).status, Status::kSuccess);
+  EXPECT_EQ(recoveries(h, "check_failed"), 1);
+}
+
+TEST(DockMissions, AModuleDeadStopsAtOnceWithoutAnotherAttempt) {
+  MissionHarness h = make_harness();
+  script_all_success(h);
+  h.script("execute", "RUNNING x2, FAILURE module_dead joint 3 silent");
+  const exec::RunResult r = h.run_file(kDock);
+  EXPECT_EQ(r.status, Status::kFailure);
+  EXPECT_EQ(r.reason.code, "module_dead");
+  EXPECT_EQ(h.stats("execute").starts, 1);
+  EXPECT_EQ(h.stats("search").starts, 1);
+  EXPECT_EQ(h.stats("dock").starts, 0);
+  for (const std::string& m : {kDock, kAggregate}) {
+    MissionHarness again = make_harness();
+    script_all_success(again);
+    again.script("dock", "FAILURE module_dead the latch module is silent");
+    EXPECT_EQ(again.run_file(m).reason.code, "module_dead") << m;
+    EXPECT_EQ(again.stats("dock").starts, 1) << m;
+  }
 }
 
 TEST(DockMissions, AggregateComesAfterLift) {

@@ -76,6 +76,15 @@ int run_mission(const RunArgs& a) {
     if (a.build_seed_given) o.build_seed = a.build_seed;
     return tools::run_robot_mission(o);
   }
+  // An executive-only mission drives no robot: a fault plan or a video
+  // would be silently ignored.
+  if (!a.faults.empty() || a.video) {
+    std::cerr << "dock6d run: " << a.mission << " uses no robot (no skill node), so "
+              << (a.video ? "--video" : "--faults")
+              << " has nothing to act on (expected a mission with skill nodes, see dock6d "
+                 "nodes)\n";
+    return kExitBadInput;
+  }
   const auto wall_start = std::chrono::steady_clock::now();
   tools::RunSummary summary;
   summary.mission = a.mission;
@@ -89,6 +98,7 @@ int run_mission(const RunArgs& a) {
       std::cerr << "dock6d run: cannot create --out " << a.out << ": " << ec.message() << "\n";
       return kExitBadInput;
     }
+    tools::clear_run_outputs(a.out);  // no older run's files beside this one's
   }
   const auto wall_s = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -188,7 +188,7 @@ TEST(HwDockSearch, AMissInContactLeavesTheWheelAsItIs) {
   ASSERT_NE(limit, std::string::npos) << "missions/dock.yaml's close look or time limit changed";
   mission.replace(limit, 15, "max_time_s: 76");
   const HwRun r = run_dock("C-3 right", 8058, "c3right_8058_touch", mission);
-  const std::string miss = "] info /sequence/retry[0]/sequence/dock[9]: latch failed";
+  const std::string miss = "] info /sequence/recover[0]/sequence/dock[9]: latch failed";
   const auto at = r.log.find(miss);
   ASSERT_NE(at, std::string::npos) << r.log;
   const double t_miss = std::stod(r.log.substr(r.log.rfind("[t=", at) + 3));

@@ -155,6 +155,51 @@ TEST(NodesCommand, ListsTypesWithTheirDeclaredParameters) {
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
 }
 
+TEST(NodesCommand, ListsTheCodesEachNodeReturnsTheGeneralOnesAndTheConditionKeys) {
+  const Ran r = dock6d("nodes");
+  EXPECT_EQ(r.code, 0);
+  for (const char* line :
+       {"    fails with: marker_not_found\n",  // search: no longer timeout
+        "    fails with: dock_miss, timeout\n",
+        "    fails with: the value of code\n",  // fail
+        "    success_if  \"{entry}\"", "    failure_if  \"{entry}\"",
+        "    on_success  {entry: value, ...}", "    on_failure  {entry: value, ...}",
+        "    safety_stop ", "    module_dead ", "    interrupted "})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  // The search node's block says marker_not_found.
+  const auto search = r.out.find("\nsearch (action)");
+  ASSERT_NE(search, std::string::npos);
+  EXPECT_LT(r.out.find("fails with: marker_not_found", search), r.out.find("\nstow (", search));
+}
+
+TEST(RunCommand, FaultsOrVideoForAMissionWithoutARobotAreExitTwo) {
+  const fs::path out = temp_dir("norobot");
+  Ran r = dock6d("run " + kDemo + " --out " + out.string() + " --faults " + kSrc +
+                 "/missions/faults/latch_failure.yaml");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("uses no robot"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--faults"), std::string::npos) << r.out;
+  r = dock6d("run " + kDemo + " --out " + out.string() + " --video");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--video"), std::string::npos) << r.out;
+  fs::remove_all(out);
+}
+
+TEST(RunCommand, ARunIntoAFolderWithOldResultsClearsThemFirst) {
+  const fs::path out = temp_dir("reuse");
+  fs::create_directories(out);
+  std::ofstream(out / "telemetry.csv") << "old\n";
+  std::ofstream(out / "video.mp4") << "old";
+  std::ofstream(out / "notes.txt") << "mine";
+  const Ran r = dock6d("run " + kData + "failing.yaml --out " + out.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_FALSE(fs::exists(out / "telemetry.csv"));  // an executive-only run writes none
+  EXPECT_FALSE(fs::exists(out / "video.mp4"));
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));  // not a result file: left alone
+  EXPECT_TRUE(fs::exists(out / "trace.jsonl"));
+  fs::remove_all(out);
+}
+
 TEST(RunCommand, RunsTheDemoAndWritesItsResults) {
   const fs::path out = temp_dir("demo");
   const Ran r = dock6d("run " + kDemo + " --out " + out.string() + " --seed 7");

@@ -60,3 +60,43 @@ TEST(Validate, ABadFaultAndWorldFileAreExitTwoWithTheirPositions) {
 }
 
 }  // namespace
+
+// The codes a mission names in on: come from one registered list: a
+// misspelt one names a recovery that could never run.
+TEST(Validate, AnUnknownFailureCodeInOnIsRefusedWithItsPositionAndASuggestion) {
+  const auto f = write_temp("bad_code.yaml",
+                            "mission: t\ntree:\n  recover:\n    child: {dock: {path: \"{p}\"}}\n"
+                            "    on:\n      dock_mis: {stow: {}}\n"
+                            "blackboard: {p: 0}\n");
+  const auto r = dock6d_in("", "validate " + f);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find(f + ":6:7: unknown failure code 'dock_mis' in recovery"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("did you mean 'dock_miss'?"), std::string::npos) << r.out;
+}
+
+TEST(Validate, KnownCodesAndAFailNodesOwnCodeAreAccepted) {
+  const auto f = write_temp("good_codes.yaml",
+                            "mission: t\ntree:\n  recover:\n    child:\n      sequence:\n"
+                            "        - fail: {code: my_own_code}\n"
+                            "    on:\n      my_own_code: {wait: {duration_s: 0}}\n"
+                            "      marker_not_found: {wait: {duration_s: 0}}\n"
+                            "      safety_stop: {wait: {duration_s: 0}}\n"
+                            "      module_dead: {wait: {duration_s: 0}}\n"
+                            "      failure: {wait: {duration_s: 0}}\n");
+  const auto r = dock6d_in("", "validate " + f);
+  EXPECT_EQ(r.code, 0) << r.out;
+}
+
+TEST(Validate, AnUnknownOutcomeCodeOfAStateIsRefusedToo) {
+  const auto f = write_temp("bad_state_code.yaml",
+                            "mission: t\ntree:\n  state_machine:\n    initial: a\n    states:\n"
+                            "      a: {tree: {wait: {duration_s: 1}}, on: {target_lots: b}}\n"
+                            "      b: {tree: {wait: {duration_s: 1}}}\n");
+  const auto r = dock6d_in("", "validate " + f);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("unknown failure code 'target_lots' in outcome of state 'a'"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("did you mean 'target_lost'?"), std::string::npos) << r.out;
+}
