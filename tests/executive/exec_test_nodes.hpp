@@ -23,8 +23,13 @@ class Unscripted final : public SyncActionNode {
 
 inline void register_test_nodes(Registry& r) {
   register_builtin_nodes(r);
-  r.add(NodeType("act", NodeKind::kAction, "test action (scripted)").make<Unscripted>());
-  r.add(NodeType("cond", NodeKind::kCondition, "test condition (scripted)").make<Unscripted>());
+  // Scripted: they fail with whatever code a test gives them.
+  r.add(NodeType("act", NodeKind::kAction, "test action (scripted)")
+            .returns_any_code()
+            .make<Unscripted>());
+  r.add(NodeType("cond", NodeKind::kCondition, "test condition (scripted)")
+            .returns_any_code()
+            .make<Unscripted>());
   r.add(NodeType("probe", NodeKind::kAction, "test action with typed parameters")
             .input<bool>("flag", false, "a bool")
             .input<int>("count", 1, "an int")

@@ -11,7 +11,7 @@
     {"unknown_top_key",
      "mission: t\ntre:\n  wait: {duration_s: 1}\n",
      {"bad.yaml:2:1: unknown key 'tre' in a mission file (expected one of: mission, description, "
-      "blackboard, tree, tick_period_s, max_time_s; did you mean 'tree'?)",
+      "blackboard, tree, tick_period_s, max_time_s, safety; did you mean 'tree'?)",
       "bad.yaml:1:1: missing key 'tree' (expected tree: with the root node)"}},
     {"unknown_type_did_you_mean",
      "mission: t\ntree:\n  sequense:\n    - wait: {duration_s: 1}\n",
