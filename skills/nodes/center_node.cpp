@@ -91,7 +91,9 @@ class Center final : public RobotAction {
                    above(0))
             .param("wheel_tolerance_rad_s",
                    member(&O::wheel_watch, &control::WheelWatchOptions::tolerance_rad_s),
-                   "how far the wheel's reading may be off its command", above(0));
+                   "how far the wheel's reading may be off its command", above(0))
+            .returns({codes::kTargetLost, codes::kNotCentred, control::kCameraSilent,
+                      control::kWheelFault});
     return d;
   }
 

@@ -69,7 +69,8 @@ class Locate final : public ArmAction {
                    above(0))
             .param("max_steps", &O::max_steps, "steps back in the node's life at most", at_least(0))
             .param("step_speed_rad_s", &O::step_speed_rad_s, "joint speed of a step back", above(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc);
+            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
+            .returns({codes::kTargetLost});
     return d;
   }
 

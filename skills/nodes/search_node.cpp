@@ -45,7 +45,8 @@ class Search final : public RobotAction {
                    at_least(0))
             .param("min_ramp_rate_rad_s2", member(&O::search, &SearchOptions::min_ramp_rate_rad_s2),
                    "the ramp rate is not halved below this", above(0))
-            .param("timeout_s", &O::timeout_s, "fail with code timeout after this long", above(0))
+            .param("timeout_s", &O::timeout_s, "fail with code marker_not_found after this long",
+                   above(0))
             .param("confirm_frames", &O::confirm_frames, "frames in a row with the marker seen",
                    at_least(1))
             .param("camera_pause_s",
@@ -62,7 +63,8 @@ class Search final : public RobotAction {
                    above(0))
             .param("wheel_tolerance_rad_s",
                    member(&O::wheel_watch, &control::WheelWatchOptions::tolerance_rad_s),
-                   "how far the wheel's reading may be off its command", above(0));
+                   "how far the wheel's reading may be off its command", above(0))
+            .returns({codes::kMarkerNotFound, control::kCameraSilent, control::kWheelFault});
     return d;
   }
 
@@ -107,7 +109,7 @@ class Search final : public RobotAction {
     if (frames_ < o_.confirm_frames + 1 && elapsed() < 1.0) return Status::kRunning;
     if (elapsed() > o_.timeout_s)
       return fail(
-          codes::kTimeout,
+          codes::kMarkerNotFound,
           fmt::format(
               "marker not seen in {} s of search ({} jumps, ramps at {:.1f} rad/s^2 by the end)",
               o_.timeout_s, controller_.jumps(), controller_.ramp_rate_rad_s2()));
