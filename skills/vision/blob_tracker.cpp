@@ -1,6 +1,8 @@
 // The neon-green blob tracker (see blob_tracker.hpp).
 #include "skills/vision/blob_tracker.hpp"
 
+#include <algorithm>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -37,10 +39,64 @@ BlobTracker::BlobTracker(BlobTrackerOptions options) : options_(options) {
                                               {options_.close_kernel_px, options_.close_kernel_px});
 }
 
-void BlobTracker::threshold(const cv::Mat& bgr, cv::Mat& mask) {
-  cv::cvtColor(bgr, hsv_, cv::COLOR_BGR2HSV);
-  cv::inRange(hsv_, cv::Scalar(options_.hue_min, options_.saturation_min, options_.value_min),
-              cv::Scalar(options_.hue_max, 255, 255), mask);
+namespace {
+
+// OpenCV's 8-bit BGR -> HSV (hue 0..179) in integers, as cv::cvtColor
+// computes it (color_hsv: 12-bit fixed-point reciprocals of v and of the
+// chroma); tests/skills/vision/blob_tracker_test checks every colour against
+// cv::cvtColor + cv::inRange.
+struct HsvTables {
+  static constexpr int kShift = 12;
+  int sdiv[256];
+  int hdiv[256];
+  HsvTables() {
+    sdiv[0] = hdiv[0] = 0;
+    for (int i = 1; i < 256; ++i) {
+      sdiv[i] = cv::saturate_cast<int>((255 << kShift) / (1. * i));
+      hdiv[i] = cv::saturate_cast<int>((180 << kShift) / (6. * i));
+    }
+  }
+};
+
+const HsvTables& hsv_tables() {
+  static const HsvTables t;
+  return t;
+}
+
+}  // namespace
+
+bool BlobTracker::is_green(int b, int g, int r) const {
+  constexpr int kShift = HsvTables::kShift;
+  const HsvTables& t = hsv_tables();
+  const int v = std::max(b, std::max(g, r));
+  if (v < options_.value_min) return false;
+  const int diff = v - std::min(b, std::min(g, r));
+  const int s = (diff * t.sdiv[v] + (1 << (kShift - 1))) >> kShift;
+  if (s < options_.saturation_min) return false;
+  int h = v == r ? g - b : v == g ? b - r + 2 * diff : r - g + 4 * diff;
+  h = (h * t.hdiv[diff] + (1 << (kShift - 1))) >> kShift;
+  if (h < 0) h += 180;
+  h = std::min(h, 255);  // saturate_cast<uchar>
+  return h >= options_.hue_min && h <= options_.hue_max;
+}
+
+// The mask of cv::inRange(cvtColor(resize(bgr, 1/ds, INTER_NEAREST), HSV))
+// in one pass: a coarse pixel is the source pixel (floor(x * ds), floor(y *
+// ds)), as cv::resize picks it.
+void BlobTracker::threshold(const cv::Mat& bgr, cv::Mat& mask, int ds) const {
+  const double inv = 1.0 / ds, step = 1.0 / inv;
+  const cv::Size size(cv::saturate_cast<int>(bgr.cols * inv),
+                      cv::saturate_cast<int>(bgr.rows * inv));
+  mask.create(size, CV_8UC1);
+  for (int y = 0; y < size.height; ++y) {
+    const int sy = std::min(cvFloor(y * step), bgr.rows - 1);
+    const cv::Vec3b* src = bgr.ptr<cv::Vec3b>(sy);
+    std::uint8_t* out = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < size.width; ++x) {
+      const cv::Vec3b& p = src[std::min(cvFloor(x * step), bgr.cols - 1)];
+      out[x] = is_green(p[0], p[1], p[2]) ? 255 : 0;
+    }
+  }
 }
 
 BlobObservation BlobTracker::track(const cv::Mat& bgr) {
@@ -61,12 +117,10 @@ BlobObservation BlobTracker::track(const cv::Mat& bgr, cv::Point2d centre_px) {
   // 1. Coarse mask: nearest-neighbour downsampling keeps pixel (ds*x, ds*y)
   // (OpenCV computes the source index as floor(x * ds) when the scale
   // factors are given), so a small pixel stands for the ds x ds block at it.
-  const cv::Mat* coarse = &bgr;
-  if (ds > 1) {
-    cv::resize(bgr, small_, cv::Size(), 1.0 / ds, 1.0 / ds, cv::INTER_NEAREST);
-    coarse = &small_;
-  }
-  threshold(*coarse, mask_);
+  threshold(bgr, mask_, ds);
+  // Nothing green: no blob (the morphology and the components of an empty
+  // mask are empty).
+  if (cv::countNonZero(mask_) == 0) return out;
   if (!open_kernel_.empty()) cv::morphologyEx(mask_, mask_, cv::MORPH_OPEN, open_kernel_);
   if (!close_kernel_.empty()) cv::morphologyEx(mask_, mask_, cv::MORPH_CLOSE, close_kernel_);
 
@@ -100,7 +154,7 @@ BlobObservation BlobTracker::track(const cv::Mat& bgr, cv::Point2d centre_px) {
   } else {
     blob_mask_ = component;
   }
-  threshold(bgr(fr), roi_mask_);
+  threshold(bgr(fr), roi_mask_, 1);
   roi_mask_ &= blob_mask_(cv::Rect(0, 0, fr.width, fr.height));
 
   const cv::Moments m = cv::moments(roi_mask_, /*binaryImage=*/true);

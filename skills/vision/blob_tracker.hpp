@@ -11,7 +11,9 @@
 //   if (b.error_px() <= delta_px) { ... centred ... }
 //
 // Speed: the threshold and the connected components run on an image
-// downsampled by `downsample` (nearest neighbour); only the winning blob is
+// downsampled by `downsample` (nearest neighbour; sampled and thresholded
+// in one pass, with OpenCV's HSV arithmetic; a frame with no green pixel
+// stops there); only the winning blob is
 // then re-thresholded at full resolution inside its bounding box, so the
 // centroid and area are full-resolution figures (sub-pixel centroid) while a
 // 640x480 frame costs well under a millisecond (tests/bench/vision_bench.cpp).
@@ -99,13 +101,19 @@ class BlobTracker {
 
   const BlobTrackerOptions& options() const { return options_; }
 
+  // Whether one 8-bit BGR pixel passes the options' HSV thresholds, with
+  // OpenCV's BGR -> HSV conversion: the same answer as cv::inRange on
+  // cv::cvtColor(COLOR_BGR2HSV) for every colour.
+  bool is_green(int b, int g, int r) const;
+
  private:
-  void threshold(const cv::Mat& bgr, cv::Mat& mask);
+  // The green mask of bgr sampled every ds pixels (nearest neighbour).
+  void threshold(const cv::Mat& bgr, cv::Mat& mask, int ds) const;
 
   BlobTrackerOptions options_;
   cv::Mat open_kernel_, close_kernel_;
   // Scratch buffers reused between frames.
-  cv::Mat small_, hsv_, mask_, labels_, stats_, centroids_, roi_mask_, blob_mask_;
+  cv::Mat mask_, labels_, stats_, centroids_, roi_mask_, blob_mask_;
 };
 
 }  // namespace dock6d::skills::vision

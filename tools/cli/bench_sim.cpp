@@ -11,8 +11,15 @@
 //   ideal profile; _hardware_like adds blur, exposure and pixel noise.
 // - detect_ms_per_frame: the AprilTag detector (tag36h11, decimate 1) on
 //   such a frame, grey conversion included (the peer of the renderer).
-// Times are thread CPU time (the machine is shared); per-frame figures are
-// medians.
+// - mission_real_time_factor: one fixed whole mission (missions/dock.yaml,
+//   Table I's C-4 at its own seed, hardware_like noise: search, centring,
+//   locating, planning, docking, lifting, with the trace and telemetry
+//   written), simulated seconds over wall seconds; _cpu the same over the
+//   process's CPU seconds, the figure to set beside the physics-only ratio
+//   (mission_share_of_physics_speed = the _cpu ratio over
+//   physics_real_time_factor). --skip-mission leaves these rows out.
+// Times are thread CPU time (the machine is shared) except where named;
+// per-frame figures are medians.
 #include <fmt/format.h>
 
 extern "C" {
@@ -20,16 +27,24 @@ extern "C" {
 #include <apriltag/tag36h11.h>
 }
 
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "app/mission_run.hpp"
+#include "app/provenance.hpp"
 #include "tools/cli/command.hpp"
 #include "world/sim/camera_renderer.hpp"
 #include "world/sim/sim_world.hpp"
@@ -43,11 +58,19 @@ struct Options {
   bool csv = false;
   double sim_seconds = 20;
   int frames = 150;
+  bool skip_mission = false;
+  std::string mission_noise = "hardware_like";
 };
 
 double thread_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
+}
+
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
 }
 
@@ -78,6 +101,41 @@ double physics_rtf(const sim::WorldOptions& opt, double sim_seconds, bool render
     ++tick;
   }
   return w->now() / (thread_cpu_s() - t0);
+}
+
+struct MissionTimes {
+  double sim_s = 0, wall_s = 0, cpu_s = 0;
+};
+
+// The fixed C-4 run, as `dock6d run` makes it (files written to a scratch
+// folder, removed after). Throws when the run does not end in success or
+// failure.
+MissionTimes mission_times(const Options& o) {
+  namespace fs = std::filesystem;
+  const fs::path data = dock6d::tools::data_dir();
+  const fs::path out =
+      fs::temp_directory_path() / fmt::format("dock6d-bench-sim-{}", static_cast<long>(getpid()));
+  dock6d::tools::MissionRunOptions r;
+  r.mission = (data / "dock.yaml").string();
+  r.world = o.world;
+  r.scenario = (data / "scenarios" / "table1.yaml").string() + "#C-4";
+  r.noise = o.mission_noise;
+  r.out = out.string();
+  r.quiet = true;
+  MissionTimes t;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double cpu0 = process_cpu_s();
+  const int code = dock6d::tools::run_robot_mission(r);
+  t.cpu_s = process_cpu_s() - cpu0;
+  t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const YAML::Node summary = YAML::LoadFile((out / "summary.json").string());
+  t.sim_s = summary["sim_time_s"].as<double>();
+  std::error_code ec;
+  fs::remove_all(out, ec);
+  if (code != 0 && code != 1)
+    throw std::runtime_error("the C-4 run ended in error: " +
+                             summary["failure_message"].as<std::string>(""));
+  return t;
 }
 
 int run_bench(const Options& o) {
@@ -150,6 +208,19 @@ int run_bench(const Options& o) {
   rows.emplace_back("frames", static_cast<double>(images.size()));
   rows.emplace_back("image_width_px", opt.camera.width_px);
   rows.emplace_back("image_height_px", opt.camera.height_px);
+  if (!o.skip_mission) {
+    MissionTimes m;
+    try {
+      m = mission_times(o);
+    } catch (const std::exception& e) {
+      std::cerr << "dock6d bench sim: " << e.what() << "\n";
+      return dock6d::cli::kExitFailure;
+    }
+    rows.emplace_back("mission_real_time_factor", m.sim_s / m.wall_s);
+    rows.emplace_back("mission_real_time_factor_cpu", m.sim_s / m.cpu_s);
+    rows.emplace_back("mission_share_of_physics_speed", m.sim_s / m.cpu_s / rows.front().second);
+    rows.emplace_back("mission_sim_seconds", m.sim_s);
+  }
 
   if (o.csv) {
     std::cout << "metric,value\n";
@@ -173,6 +244,10 @@ const dock6d::cli::Command bench_sim_cmd{
           ->check(CLI::Range(0.1, 1e5));
       sub.add_option("--frames", o->frames, "Frames rendered and detected")
           ->check(CLI::Range(1, 100000));
+      sub.add_flag("--skip-mission", o->skip_mission,
+                   "Leave out the whole-mission rows (one C-4 run)");
+      sub.add_option("--mission-noise", o->mission_noise,
+                     "Noise profile of the C-4 run (default hardware_like)");
       return [o] { return run_bench(*o); };
     }};
 

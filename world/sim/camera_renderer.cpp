@@ -9,9 +9,11 @@ extern "C" {
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <limits>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -84,6 +86,28 @@ void add_face(std::vector<Poly>& polys, const Eigen::Isometry3d& cam_from_table,
   poly.color = color;
   poly.decal = decal;
   polys.push_back(poly);
+}
+
+// img (CV_8UC3) += the noise bank's window at (x0, y0), saturated to
+// 0..255: what cv::add(img, bank(window), img, noArray(), CV_8U) computes
+// (it widens both to int, adds and saturates), without its conversions to
+// and from 32-bit buffers. Eight values at a time: a saturating 16-bit add
+// then a saturating pack gives the same clamp (the bank's values are a few
+// grey levels).
+void add_saturated(cv::Mat& img, const cv::Mat& bank, int x0, int y0) {
+  const int n = img.cols * img.channels();
+  for (int y = 0; y < img.rows; ++y) {
+    std::uint8_t* p = img.ptr<std::uint8_t>(y);
+    const std::int16_t* q = bank.ptr<std::int16_t>(y0 + y) + x0 * bank.channels();
+    int i = 0;
+#if CV_SIMD128
+    for (; i + 8 <= n; i += 8) {
+      const cv::v_int16x8 a = cv::v_reinterpret_as_s16(cv::v_load_expand(p + i));
+      cv::v_pack_u_store(p + i, a + cv::v_load(q + i));
+    }
+#endif
+    for (; i < n; ++i) p[i] = static_cast<std::uint8_t>(std::clamp(int{p[i]} + int{q[i]}, 0, 255));
+  }
 }
 
 }  // namespace
@@ -331,20 +355,27 @@ cv::Mat CameraSensor::render_ideal(const Scene& scene) const {
 }
 
 cv::Mat CameraSensor::capture(const Scene& scene, double gain) {
+  // With a blur the exposure is made in a buffer kept between frames and
+  // blurred into the fresh frame handed out (which spares cv::GaussianBlur
+  // its copy of an in-place source); without one it is made in the frame.
+  const bool blur = noise_.blur_sigma_px > 0;
   cv::Mat img;
+  cv::Mat& exposure = blur ? exposure_ : img;
   if (distorted_) {
     renderer_.render(scene, scene.camera_in_table, canvas_k_, canvas_, camera_.near_m);
-    cv::remap(canvas_, img, map1_, map2_, cv::INTER_LINEAR);
+    cv::remap(canvas_, exposure, map1_, map2_, cv::INTER_LINEAR);
   } else {
-    img.create(camera_.height_px, camera_.width_px, CV_8UC3);
-    renderer_.render(scene, scene.camera_in_table, k_, img, camera_.near_m);
+    exposure.create(camera_.height_px, camera_.width_px, CV_8UC3);
+    renderer_.render(scene, scene.camera_in_table, k_, exposure, camera_.near_m);
   }
-  if (gain != 1.0) img.convertTo(img, -1, gain);
-  if (noise_.blur_sigma_px > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), noise_.blur_sigma_px);
+  if (gain != 1.0) exposure.convertTo(exposure, -1, gain);
+  if (blur) cv::GaussianBlur(exposure, img, cv::Size(0, 0), noise_.blur_sigma_px);
   if (!noise_bank_.empty()) {
     std::uniform_int_distribution<int> ox(0, img.cols - 1), oy(0, img.rows - 1);
+    // Drawn as before (the two draws' order is the compiler's for the
+    // constructor's arguments): the same offsets for a seed.
     const cv::Rect roi(ox(rng_), oy(rng_), img.cols, img.rows);
-    cv::add(img, noise_bank_(roi), img, cv::noArray(), CV_8U);
+    add_saturated(img, noise_bank_, roi.x, roi.y);
   }
   return img;
 }

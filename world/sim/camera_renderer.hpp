@@ -63,6 +63,7 @@ class CameraSensor {
   cv::Mat noise_bank_;   // CV_16SC3, twice the frame in each direction
   std::mt19937_64 rng_;
   cv::Mat canvas_;
+  cv::Mat exposure_;  // the last exposure before its blur (profiles with a blur)
 };
 
 }  // namespace dock6d::world::sim

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 
 #include "tests/support/synthetic_scene.hpp"
@@ -185,6 +186,117 @@ TEST(BlobTracker, BadOptionsAndImagesAreRejected) {
   BlobTracker t;
   EXPECT_THROW(t.track(cv::Mat()), std::invalid_argument);
   EXPECT_THROW(t.track(cv::Mat(48, 64, CV_8UC1, cv::Scalar(0))), std::invalid_argument);
+}
+
+// The one-pass threshold gives OpenCV's answer for every 8-bit colour.
+TEST(BlobTracker, EveryColourThresholdsAsOpenCvHsv) {
+  cv::Mat all(4096, 4096, CV_8UC3);
+  for (int i = 0; i < 1 << 24; ++i)
+    all.at<cv::Vec3b>(i >> 12, i & 4095) = cv::Vec3b(i & 255, (i >> 8) & 255, i >> 16);
+  cv::Mat hsv, mask;
+  cv::cvtColor(all, hsv, cv::COLOR_BGR2HSV);
+  for (const BlobTrackerOptions& o :
+       {BlobTrackerOptions{},
+        BlobTrackerOptions{.hue_min = 0, .hue_max = 179, .saturation_min = 1, .value_min = 1}}) {
+    cv::inRange(hsv, cv::Scalar(o.hue_min, o.saturation_min, o.value_min),
+                cv::Scalar(o.hue_max, 255, 255), mask);
+    const BlobTracker t(o);
+    int differ = 0, green = 0;
+    for (int i = 0; i < 1 << 24; ++i) {
+      const bool in = mask.at<std::uint8_t>(i >> 12, i & 4095) != 0;
+      green += in;
+      differ += in != t.is_green(i & 255, (i >> 8) & 255, i >> 16);
+    }
+    EXPECT_EQ(differ, 0);
+    EXPECT_GT(green, 100000);  // the test sees green colours
+  }
+}
+
+// What track() computed with OpenCV's resize, cvtColor and inRange before
+// the one-pass threshold.
+BlobObservation reference_track(const BlobTrackerOptions& o, const cv::Mat& bgr) {
+  BlobObservation out;
+  out.centre_px = cv::Point2d((bgr.cols - 1) / 2.0, (bgr.rows - 1) / 2.0);
+  const int ds = o.downsample;
+  const auto threshold = [&](const cv::Mat& img, cv::Mat& mask) {
+    cv::Mat hsv;
+    cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
+    cv::inRange(hsv, cv::Scalar(o.hue_min, o.saturation_min, o.value_min),
+                cv::Scalar(o.hue_max, 255, 255), mask);
+  };
+  cv::Mat small = bgr, mask, labels, stats, centroids;
+  if (ds > 1) cv::resize(bgr, small, cv::Size(), 1.0 / ds, 1.0 / ds, cv::INTER_NEAREST);
+  threshold(small, mask);
+  const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  cv::morphologyEx(mask, mask, cv::MORPH_OPEN, k3);
+  cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, k3);
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  int best = 0, best_area = 0;
+  for (int i = 1; i < n; ++i)
+    if (stats.at<int>(i, cv::CC_STAT_AREA) > best_area) {
+      best_area = stats.at<int>(i, cv::CC_STAT_AREA);
+      best = i;
+    }
+  if (best == 0) return out;
+  const cv::Rect box(stats.at<int>(best, 0), stats.at<int>(best, 1), stats.at<int>(best, 2),
+                     stats.at<int>(best, 3));
+  const cv::Rect sr =
+      (box + cv::Point(-1, -1) + cv::Size(2, 2)) & cv::Rect(0, 0, mask.cols, mask.rows);
+  const cv::Rect fr = cv::Rect(sr.x * ds, sr.y * ds, sr.width * ds, sr.height * ds) &
+                      cv::Rect(0, 0, bgr.cols, bgr.rows);
+  cv::Mat component = labels(sr) == best, blob_mask, roi_mask;
+  cv::dilate(component, component, k3);
+  if (ds > 1) {
+    cv::resize(component, blob_mask, cv::Size(), ds, ds, cv::INTER_NEAREST);
+  } else {
+    blob_mask = component;
+  }
+  threshold(bgr(fr), roi_mask);
+  roi_mask &= blob_mask(cv::Rect(0, 0, fr.width, fr.height));
+  const cv::Moments m = cv::moments(roi_mask, true);
+  if (m.m00 <= 0 || m.m00 < o.min_area_px) return out;
+  out.seen = true;
+  out.area_px = m.m00;
+  out.centroid_px = cv::Point2d(fr.x + m.m10 / m.m00, fr.y + m.m01 / m.m00);
+  out.bounding_box = cv::boundingRect(roi_mask) + fr.tl();
+  return out;
+}
+
+// Noisy frames with green ellipses of random size, place and shade (some
+// frames with none, some with specks only): the same blob, to the bit, as
+// the OpenCV pipeline, at downsampling 1, 2 and 3 and on odd frame sizes.
+TEST(BlobTracker, TracksAsTheOpenCvPipeline) {
+  cv::RNG rng(7);
+  int seen = 0, frames = 0;
+  for (int ds : {1, 2, 3}) {
+    BlobTrackerOptions o;
+    o.downsample = ds;
+    BlobTracker tracker(o);
+    for (int k = 0; k < 40; ++k) {
+      const cv::Size size = k % 4 == 3 ? cv::Size(641, 479) : cv::Size(640, 480);
+      cv::Mat img(size, CV_8UC3, cv::Scalar(120, 115, 110));
+      const int blobs = k % 5;
+      for (int b = 0; b < blobs; ++b) {
+        const double shade = rng.uniform(0.3, 1.0);
+        const cv::Scalar c(20 * shade, 255 * shade, 57 * shade);
+        const int r = b == 0 ? rng.uniform(1, 4) : rng.uniform(2, 60);
+        cv::ellipse(img, cv::Point(rng.uniform(0, size.width), rng.uniform(0, size.height)),
+                    cv::Size(r, rng.uniform(1, 50)), rng.uniform(0, 180), 0, 360, c, cv::FILLED);
+      }
+      cv::Mat noise(size, CV_16SC3);
+      rng.fill(noise, cv::RNG::NORMAL, 0, 12);
+      cv::add(img, noise, img, cv::noArray(), CV_8U);
+      const BlobObservation want = reference_track(o, img), got = tracker.track(img);
+      ++frames;
+      seen += want.seen;
+      ASSERT_EQ(got.seen, want.seen) << ds << " " << k;
+      EXPECT_EQ(got.area_px, want.area_px) << ds << " " << k;
+      EXPECT_EQ(got.centroid_px, want.centroid_px) << ds << " " << k;
+      EXPECT_EQ(got.bounding_box, want.bounding_box) << ds << " " << k;
+    }
+  }
+  EXPECT_GT(seen, frames / 2);
+  EXPECT_LT(seen, frames);
 }
 
 }  // namespace
