@@ -17,6 +17,7 @@
 #include "app/provenance.hpp"
 #include "app/results.hpp"
 #include "app/scenario.hpp"
+#include "calibration/synthetic_dataset.hpp"
 #include "executive/builtin_nodes.hpp"
 #include "executive/loader.hpp"
 #include "executive/trace.hpp"
@@ -81,10 +82,12 @@ void apply_scenario(world::sim::WorldOptions& opt, const ResolvedScenario& r,
   }
 }
 
-exec::Registry make_robot_registry(skills::SkillContext& context) {
+exec::Registry make_robot_registry(skills::SkillContext& context,
+                                   CalibrationRunContext& calibration) {
   exec::Registry registry;
   exec::register_builtin_nodes(registry);
   skills::register_skill_nodes(registry, context);
+  register_calibration_nodes(registry, context, calibration);
   return registry;
 }
 
@@ -102,6 +105,16 @@ bool mission_uses_robot(const std::string& mission_path) {
   for (const auto& n : skills_only.names())
     if (names.count(n)) return true;
   return false;
+}
+
+std::optional<calibration::Board> calibration_board(const world::sim::WorldOptions& w) {
+  if (!w.calibration_board) return std::nullopt;
+  const world::sim::CalibrationBoardOptions& b = *w.calibration_board;
+  return calibration::make_tag_board({.columns = b.columns,
+                                      .rows = b.rows,
+                                      .tag_size_m = b.tag_size_m,
+                                      .gap_m = b.gap_m,
+                                      .first_id = b.first_id});
 }
 
 std::string default_world_for(const std::string& /*mission_path*/) {
@@ -398,16 +411,17 @@ class MissionLoop {
   double next_telemetry_s_ = 0;
 };
 
-// Step 5: the verdict. A mission that ends in SUCCESS succeeds only if
-// ground truth agrees.
-void judge(RunSummary& summary, const MissionOutcome& outcome, const Verdict& v) {
+// Step 5: the verdict. A docking mission (one with a `dock` node) that ends
+// in SUCCESS succeeds only if ground truth agrees; any other (calibrate.yaml)
+// succeeds when its tree does.
+void judge(RunSummary& summary, const MissionOutcome& outcome, const Verdict& v, bool docks) {
   summary.docked = v.docked;
   summary.lifted = v.lifted;
   summary.dock_error_mm = v.dock_error_mm;
   summary.dock_error_deg = v.dock_error_deg;
   summary.time_to_dock_s = v.time_docked_s;
   summary.interrupted = outcome.interrupted;
-  if (outcome.status == exec::Status::kSuccess && v.success()) {
+  if (outcome.status == exec::Status::kSuccess && (v.success() || !docks)) {
     summary.status = "success";
     summary.failure_reason.clear();
     summary.failure_message.clear();
@@ -426,8 +440,12 @@ void judge(RunSummary& summary, const MissionOutcome& outcome, const Verdict& v)
 }
 
 // Step 6: one line on stdout.
-void print_outcome(const RunSummary& summary, const Verdict& v) {
-  if (summary.status == "success") {
+void print_outcome(const RunSummary& summary, const Verdict& v, bool docks) {
+  if (summary.status == "success" && !docks) {
+    std::cout << fmt::format(
+        "mission '{}' ({}, seed {}) succeeded; {:.1f} s simulated in {:.1f} s\n", summary.mission,
+        summary.scenario, summary.seed, summary.sim_time_s, summary.wall_time_s);
+  } else if (summary.status == "success") {
     std::cout << fmt::format(
         "mission '{}' ({}, seed {}) succeeded: docked at t = {:.1f} s, lifted and held; dock "
         "error {:.2f} mm "
@@ -450,7 +468,8 @@ int run_robot_mission(const MissionRunOptions& o) {
     RunInputs in = load_inputs(o, record);
 
     skills::SkillContext context;
-    const exec::Registry registry = make_robot_registry(context);
+    CalibrationRunContext calibration{o.out, calibration_board(in.world_options)};
+    const exec::Registry registry = make_robot_registry(context, calibration);
     exec::LoadResult loaded = exec::load_mission_file(o.mission, registry);
     if (!loaded.ok()) throw BadInput("invalid_mission", loaded.report());
     exec::Tree& tree = *loaded.tree;
@@ -488,13 +507,16 @@ int run_robot_mission(const MissionRunOptions& o) {
 
     const Verdict v = evaluator.verdict();
     record.summary.sim_time_s = world->now();
-    judge(record.summary, outcome, v);
+    std::set<std::string> types;
+    collect_types(tree.root(), types);
+    const bool docks = types.count("dock") > 0;
+    judge(record.summary, outcome, v, docks);
     if (record.writes()) {
       std::ofstream(record.path("tree.txt")) << exec::render_ascii(tree.root());
       std::ofstream(record.path("counts.jsonl")) << exec::counts_jsonl(tree.root());
     }
     record.write();
-    if (!o.quiet) print_outcome(record.summary, v);
+    if (!o.quiet) print_outcome(record.summary, v, docks);
     return record.summary.status == "success" ? 0 : 1;
   } catch (const BadInput& e) {
     return record.bad_input(e);

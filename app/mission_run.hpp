@@ -18,6 +18,7 @@
 #include <optional>
 #include <string>
 
+#include "app/calibration_nodes.hpp"
 #include "app/scenario.hpp"
 #include "executive/registry.hpp"
 #include "skills/skill_context.hpp"
@@ -40,9 +41,12 @@ struct MissionRunOptions {
   std::optional<std::uint64_t> build_seed;
 };
 
-// The registry `dock6d run` uses: built-in nodes and skill nodes bound to
-// `context`.
-exec::Registry make_robot_registry(skills::SkillContext& context);
+// The registry `dock6d run` uses: built-in nodes, skill nodes bound to
+// `context` and the calibration nodes (app/calibration_nodes.hpp) bound to
+// it and `calibration`.
+exec::Registry make_robot_registry(
+    skills::SkillContext& context,
+    CalibrationRunContext& calibration = unbound_calibration_context());
 
 // True if the mission file names any skill node type (then it needs the
 // robot world). Unreadable files answer false (the loader reports them).
@@ -58,6 +62,10 @@ skills::TargetModuleInfo target_info(const world::sim::TargetModuleOptions& targ
 // noise profile `noise_override` (when not empty) replaces the scenario's.
 void apply_scenario(world::sim::WorldOptions& options, const ResolvedScenario& resolved,
                     const std::string& noise_override, const std::string& scenario_file);
+
+// The calibration board's data sheet (its printed layout) from the world's
+// calibration_board (none without one).
+std::optional<calibration::Board> calibration_board(const world::sim::WorldOptions& world);
 
 // The default world and scenario (the same for every mission file).
 std::string default_world_for(const std::string& mission_path);

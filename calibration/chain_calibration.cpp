@@ -13,6 +13,7 @@
 #include "calibration/hand_eye.hpp"
 #include "calibration/intrinsics_calibration.hpp"
 #include "calibration/solver_support.hpp"
+#include "world/kinematics/chain_kinematics.hpp"
 
 namespace dock6d::calibration {
 namespace {
@@ -83,7 +84,7 @@ struct ChainGeometry {
 
 // One tag's corners in one view. Parameter blocks: offsets (dof),
 // [connection deltas (6 (modules-1))], camera delta (6), board delta (6),
-// intrinsics (9).
+// intrinsics (9), [the view's base angle about the pivot (1)].
 struct TagCost {
   const ChainGeometry* geometry;
   Eigen::VectorXd q;
@@ -92,6 +93,8 @@ struct TagCost {
   std::array<Eigen::Vector2d, 4> px;
   double inv_sigma;
   bool has_connections;
+  std::optional<BasePivot> pivot;
+  Eigen::VectorXd sides;  // with gear play: the view's side of each joint's play
 
   template <typename T>
   bool operator()(T const* const* p, T* r) const {
@@ -101,7 +104,23 @@ struct TagCost {
     const T* dcam = p[b++];
     const T* db = p[b++];
     const T* k = p[b++];
-    const Rigid<T> base_T_cam = geometry->camera_pose(q, offsets, conn, dcam);
+    const T* angle = pivot ? p[b++] : nullptr;
+    std::vector<T> eff;
+    if (sides.size() > 0) {
+      // The link angles: the offset and the side of the gear play.
+      const T* play = p[b++];
+      for (int j = 0; j < sides.size(); ++j) eff.push_back(offsets[j] + T(sides[j]) * play[j]);
+      offsets = eff.data();
+    }
+    Rigid<T> base_T_cam = geometry->camera_pose(q, offsets, conn, dcam);
+    if (pivot) {
+      // The view's base, turned by its angle about the pivot axis.
+      Rigid<T> turn;
+      turn.r = axis_rotation(pivot->axis, angle[0]);
+      const Eigen::Matrix<T, 3, 1> at = pivot->point_m.cast<T>();
+      turn.t = at - turn.r * at;
+      base_T_cam = turn * base_T_cam;
+    }
     const Rigid<T> base_T_board = Rigid<T>::from(b0) * pose_delta(db);
     const Rigid<T> cam_T_board = base_T_cam.inverse() * base_T_board;
     for (int c = 0; c < 4; ++c) {
@@ -141,6 +160,42 @@ std::vector<Eigen::VectorXd> joint_angles(const Dataset& dataset) {
   std::vector<Eigen::VectorXd> out;
   for (const auto& p : dataset.poses) out.push_back(p.joints_rad);
   return out;
+}
+
+Eigen::VectorXd gear_play_sides(const model::Chain& chain, const Eigen::VectorXd& q,
+                                const GearPlay& play) {
+  const world::kinematics::ChainKinematics kin(chain);
+  Eigen::VectorXd sides = Eigen::VectorXd::Constant(kin.dof(), play.approach_side);
+  // Each link's mass and centre of mass (arm-base frame), in chain order,
+  // with the index of the first joint that moves it.
+  struct Mass {
+    double kg;
+    Eigen::Vector3d com;
+    int moved_by;  // joints below this index move it
+  };
+  std::vector<Mass> masses;
+  for (int m = 0; m < static_cast<int>(chain.modules.size()); ++m) {
+    const auto& mod = chain.modules[static_cast<std::size_t>(m)];
+    for (int l = 0; l < static_cast<int>(mod.links.size()); ++l) {
+      const auto& link = mod.links[static_cast<std::size_t>(l)];
+      const Pose f = kin.frame(q, kin.link_ref(m, l));
+      // links[l] moves with joints[l-1] of its module (links[0] with the joint before the module).
+      masses.push_back({link.mass_kg, f * link.com, kin.module_first_joint(m) + l});
+    }
+  }
+  int k = 0;
+  for (int m = 0; m < static_cast<int>(chain.modules.size()); ++m)
+    for (const auto& js : chain.modules[static_cast<std::size_t>(m)].joints) {
+      const Pose jf = kin.frame(q, kin.joint_ref(k));
+      const Eigen::Vector3d axis = jf.linear() * js.axis.normalized();
+      double torque = 0;
+      for (const Mass& ms : masses)
+        if (ms.moved_by > k)
+          torque += (ms.com - jf.translation()).cross(ms.kg * play.gravity_m_s2).dot(axis);
+      if (std::abs(torque) >= play.unloaded_torque_nm) sides[k] = torque > 0 ? 1 : -1;
+      ++k;
+    }
+  return sides;
 }
 
 Pose chain_camera_pose(const model::Chain& chain, const Eigen::VectorXd& q,
@@ -215,15 +270,28 @@ ChainCalibrationResult calibrate_chain(const model::Chain& chain, const BoardObs
   std::array<double, 6> dcam{}, db{};
   std::array<double, kIntrinsicsSize> k = to_block(initial);
   const bool has_conn = modules > 1;
+  std::optional<BasePivot> pivot = o.base_pivot;
+  if (pivot) {
+    if (!(pivot->axis.norm() > 0))
+      throw std::invalid_argument("calibrate_chain: the base pivot's axis is zero");
+    pivot->axis.normalize();
+  }
+  std::vector<double> angles(pivot ? static_cast<std::size_t>(n) : 0, 0.0);
+  Eigen::VectorXd play = Eigen::VectorXd::Zero(dof);
+  std::vector<Eigen::VectorXd> sides(static_cast<std::size_t>(n));
+  if (o.gear_play)
+    for (int i = 0; i < n; ++i)
+      sides[static_cast<std::size_t>(i)] =
+          gear_play_sides(chain, joints_rad[obs.views[i].pose_index], *o.gear_play);
 
   ceres::Problem problem;
   std::vector<ceres::ResidualBlockId> reproj;
   int corners = 0;
   for (int i = 0; i < n; ++i)
     for (const auto& t : obs.views[i].tags) {
-      auto* cost = new ceres::DynamicAutoDiffCostFunction<TagCost, 8>(
-          new TagCost{&geometry, joints_rad[obs.views[i].pose_index], b0, t.board_m, t.px,
-                      1.0 / o.corner_sigma_px, has_conn});
+      auto* cost = new ceres::DynamicAutoDiffCostFunction<TagCost, 8>(new TagCost{
+          &geometry, joints_rad[obs.views[i].pose_index], b0, t.board_m, t.px,
+          1.0 / o.corner_sigma_px, has_conn, pivot, sides[static_cast<std::size_t>(i)]});
       std::vector<double*> blocks = {offsets.data()};
       cost->AddParameterBlock(dof);
       if (has_conn) {
@@ -236,6 +304,14 @@ ChainCalibrationResult calibrate_chain(const model::Chain& chain, const BoardObs
       }
       cost->AddParameterBlock(kIntrinsicsSize);
       blocks.push_back(k.data());
+      if (pivot) {
+        cost->AddParameterBlock(1);
+        blocks.push_back(&angles[static_cast<std::size_t>(i)]);
+      }
+      if (o.gear_play) {
+        cost->AddParameterBlock(dof);
+        blocks.push_back(play.data());
+      }
       cost->SetNumResiduals(8);
       reproj.push_back(problem.AddResidualBlock(
           cost, new ceres::HuberLoss(2 * o.huber_px / o.corner_sigma_px), blocks));
@@ -260,6 +336,12 @@ ChainCalibrationResult calibrate_chain(const model::Chain& chain, const BoardObs
   for (int j = 0; j < dof; ++j)
     scalars.push_back({offsets.data(), dof, j,
                        fmt::format("joint_offset[{}] ({})", j, out.joint_names[j]), "rad", 0.01});
+  for (std::size_t i = 0; i < angles.size(); ++i)
+    scalars.push_back({&angles[i], 1, 0, fmt::format("base_angle[{}]", i), "rad", 0.01});
+  if (o.gear_play)
+    for (int j = 0; j < dof; ++j)
+      scalars.push_back({play.data(), dof, j,
+                         fmt::format("gear_play[{}] ({})", j, out.joint_names[j]), "rad", 0.01});
   // The connection blocks are one block of 6 (modules - 1): fix block sizes.
   for (auto& s : scalars)
     if (s.block >= conn.data() && s.block < conn.data() + conn.size()) {
@@ -291,7 +373,8 @@ ChainCalibrationResult calibrate_chain(const model::Chain& chain, const BoardObs
       held.insert(index[d]);
       s.held.push_back(scalars[index[d]].name +
                        ": the data cannot tell it apart from the parameters before it (intrinsics, "
-                       "board, camera mount, connections, joint offsets in this order)");
+                       "board, camera mount, connections, joint offsets, base angles, gear play "
+                       "in this order)");
     }
   }
   const int free_params = static_cast<int>(scalars.size() - held.size());
@@ -312,12 +395,21 @@ ChainCalibrationResult calibrate_chain(const model::Chain& chain, const BoardObs
         sig.push_back(i < 3 ? o.connection_prior_sigma_rad : o.connection_prior_sigma_m);
     problem.AddResidualBlock(new DiagonalPrior(sig), nullptr, conn.data());
   }
+  for (auto& a : angles)
+    problem.AddResidualBlock(new DiagonalPrior({o.base_angle_prior_sigma_rad}), nullptr, &a);
+  if (o.gear_play)
+    problem.AddResidualBlock(
+        new DiagonalPrior(std::vector<double>(dof, o.gear_play_prior_sigma_rad)), nullptr,
+        play.data());
   s.views = n;
   s.corners = corners;
   s.skipped_images = obs.without_board;
   hold_solve_and_summarise(problem, scalars, held, reproj, o.corner_sigma_px, o.max_iterations, s);
 
   out.joint_offsets_rad = offsets;
+  out.gear_play_rad = play;
+  out.base_angles_rad =
+      Eigen::Map<const Eigen::VectorXd>(angles.data(), static_cast<Eigen::Index>(angles.size()));
   out.connections.assign(modules, Pose::Identity());
   for (int m = 1; m < modules; ++m)
     out.connections[m] = apply_delta(chain.connections[m], conn.data() + 6 * (m - 1));

@@ -26,6 +26,15 @@
 // unique, and each free parameter gets its standard deviation from Ceres'
 // covariance.
 //
+// A floating base (options.base_pivot): view i sees the board from the
+// arm turned by its own angle a_i about the pivot axis, so the board's pose
+// in the arm-base frame of view i is P(a_i)^-1 base_T_board (P: the turn
+// about the axis); a_i is estimated with the rest.
+//
+// Gear play (options.gear_play): the link of joint j at view i is at
+// q + offset_j + s_ij b_j, s_ij the side of the play it rests on
+// (gear_play_sides).
+//
 // Start. The board and the camera mount come from Park's closed form on
 // the nominal chain's end-dock poses (hand_eye.hpp); offsets and
 // corrections start at zero, the intrinsics at camera.yaml.
@@ -33,6 +42,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,10 +70,25 @@ struct ChainCalibrationOptions {
   int min_views = 10;                       // fewer views with the board: DegenerateDataError
   double min_rotation_spread_deg = 5;       // as in HandEyeOptions
   int max_iterations = 200;
+  // With a pivot, each view gets its own base angle about it
+  // ("base_angle[i]", prior base_angle_prior_sigma_rad); the board's pose
+  // takes a turn common to all views, so one of them is held (the
+  // identifiability check finds it).
+  std::optional<BasePivot> base_pivot;
+  double base_angle_prior_sigma_rad = 5 * M_PI / 180;
+  // With gear play, each joint gets a half play b ("gear_play[j]"): the link
+  // angle is q_reported + offset + side * b, side (+1 or -1) from the
+  // gravity torque on the joint at the view (the chain's masses) or the
+  // approach (GearPlay). A joint on the same side in every view has its b
+  // held (it is its offset).
+  std::optional<GearPlay> gear_play;
+  double gear_play_prior_sigma_rad = 0.5 * M_PI / 180;
 };
 
 struct ChainCalibrationResult {
+  Eigen::VectorXd base_angles_rad;       // with a base pivot: each view's (by BoardView order)
   Eigen::VectorXd joint_offsets_rad;     // q_true = q_reported + offset; 0 where held
+  Eigen::VectorXd gear_play_rad;         // with gear play: each joint's half play (0 where held)
   std::vector<std::string> joint_names;  // "m1.pitch_a", ...
   std::vector<Pose> connections;         // calibrated; [0] is unused (identity)
   Pose camera_in_end_dock = Pose::Identity();
@@ -88,6 +113,13 @@ ChainCalibrationResult calibrate_chain(const world::model::Chain& chain,
                                        const std::vector<Eigen::VectorXd>& joints_rad,
                                        const world::CameraIntrinsics& initial,
                                        const ChainCalibrationOptions& options = {});
+
+// The side of its gear play each joint's link rests on at joint angles q
+// (+1: ahead of the motor, -1: behind): the sign of the gravity torque on
+// the joint from everything beyond it (the chain's link masses), or
+// play.approach_side where that torque is below play.unloaded_torque_nm.
+Eigen::VectorXd gear_play_sides(const world::model::Chain& chain, const Eigen::VectorXd& q,
+                                const GearPlay& play);
 
 // The camera pose in the arm-base frame of `chain` at joint angles `q`
 // with offsets, connection corrections (6 per connection, modules 1..n-1)

@@ -69,6 +69,36 @@ world::CameraIntrinsics read_camera_file(const std::string& path) {
   return k;
 }
 
+BasePivot read_rig_file(const std::string& path) {
+  const YAML::Node doc = load_yaml_file(path);
+  Fields f(doc, path, "rig.yaml");
+  BasePivot p;
+  const auto point = f.numbers("pivot_point_m", 3);
+  const auto axis = f.numbers("pivot_axis", 3);
+  p.point_m = Eigen::Vector3d(point[0], point[1], point[2]);
+  p.axis = Eigen::Vector3d(axis[0], axis[1], axis[2]);
+  if (!(p.axis.norm() > 1e-9))
+    fail_at(path, f.required("pivot_axis"), "pivot_axis is zero, expected the axis' direction");
+  f.finish();
+  p.axis.normalize();
+  return p;
+}
+
+GearPlay read_gear_play_file(const std::string& path) {
+  const YAML::Node doc = load_yaml_file(path);
+  Fields f(doc, path, "gear_play.yaml");
+  GearPlay g;
+  const auto gravity = f.numbers("gravity_m_s2", 3);
+  g.gravity_m_s2 = Eigen::Vector3d(gravity[0], gravity[1], gravity[2]);
+  g.unloaded_torque_nm = f.number("unloaded_torque_nm", 0);
+  g.approach_side = f.integer("approach_side", -1, 1);
+  if (g.approach_side == 0)
+    fail_at(path, f.required("approach_side"),
+            "approach_side is 0, expected -1 (poses reached from below) or +1 (from above)");
+  f.finish();
+  return g;
+}
+
 Board read_board_file(const std::string& path) {
   const YAML::Node doc = load_yaml_file(path);
   Fields f(doc, path, "board.yaml");
@@ -116,6 +146,10 @@ Dataset read_dataset(const std::string& dir, PoseKind kind) {
   d.dir = dir;
   d.camera = read_camera_file((fs::path(dir) / "camera.yaml").string());
   d.board = read_board_file((fs::path(dir) / "board.yaml").string());
+  if (const fs::path rig = fs::path(dir) / "rig.yaml"; fs::exists(rig))
+    d.base_pivot = read_rig_file(rig.string());
+  if (const fs::path play = fs::path(dir) / "gear_play.yaml"; fs::exists(play))
+    d.gear_play = read_gear_play_file(play.string());
   const std::string path = (fs::path(dir) / "poses.yaml").string();
   const YAML::Node doc = load_yaml_file(path);
   Fields top(doc, path, "poses.yaml");
@@ -228,6 +262,26 @@ void DatasetWriter::add_view(const cv::Mat& image, const Eigen::VectorXd& joints
   const std::string name = save_image(image);
   entries_.push_back(fmt::format("  - image: {}\n    joints_rad: {}\n", name,
                                  yaml_numbers(joints_rad.data(), int(joints_rad.size()))));
+}
+
+void DatasetWriter::set_base_pivot(const BasePivot& p) {
+  write_text((fs::path(dir_) / "rig.yaml").string(),
+             "# The arm's base turns about this axis between the views (arm-base frame;\n"
+             "# calibration/README.md): each view gets its own angle about it.\n"
+             "pivot_point_m: " +
+                 yaml_numbers(p.point_m.data(), 3) +
+                 "\npivot_axis: " + yaml_numbers(p.axis.data(), 3) + "\n");
+}
+
+void DatasetWriter::set_gear_play(const GearPlay& g) {
+  write_text(
+      (fs::path(dir_) / "gear_play.yaml").string(),
+      "# The joints have gear play, the encoders on the motor side (calibration/README.md):\n"
+      "# each joint's half play is estimated, the side from its load or the approach.\n"
+      "gravity_m_s2: " +
+          yaml_numbers(g.gravity_m_s2.data(), 3) +
+          fmt::format("\nunloaded_torque_nm: {:.17g}\napproach_side: {}\n", g.unloaded_torque_nm,
+                      g.approach_side));
 }
 
 void DatasetWriter::finish() {

@@ -56,9 +56,30 @@ struct PoseRecord {
   std::string where;           // "poses.yaml:line:column: " of the entry (for errors)
 };
 
+// The arm's base turns about a fixed axis between views, and nothing senses
+// by how much (the rig on its pivot: the arm's own moves turn it). Its data
+// sheet gives the axis, in the arm-base frame (rig.yaml of a dataset).
+struct BasePivot {
+  Eigen::Vector3d point_m = Eigen::Vector3d::Zero();  // a point on the axis
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();    // unit
+};
+
+// The joints have gear play, and the encoders sit on the motor side of it
+// (gear_play.yaml of a dataset): at rest a joint's link lies on the side of
+// the play its gravity load pushes it to, or, when the load is below
+// unloaded_torque_nm, on the side the joint was approached from.
+struct GearPlay {
+  Eigen::Vector3d gravity_m_s2{0, 0, -9.81};  // in the arm-base frame
+  double unloaded_torque_nm = 0.03;           // below this the load does not move the link
+  int approach_side = -1;  // -1: every pose reached from below (the link trails: link = motor -
+                           // play), +1: from above
+};
+
 struct Dataset {
   std::string dir;
-  world::CameraIntrinsics camera;  // nominal: the starting point of a solve
+  std::optional<BasePivot> base_pivot;  // rig.yaml, when the folder has one
+  std::optional<GearPlay> gear_play;    // gear_play.yaml, when the folder has one
+  world::CameraIntrinsics camera;       // nominal: the starting point of a solve
   Board board;
   std::vector<PoseRecord> poses;
 };
@@ -71,6 +92,8 @@ Dataset read_dataset(const std::string& dir, PoseKind kind);
 
 // The parts alone (each is one file).
 world::CameraIntrinsics read_camera_file(const std::string& path);
+BasePivot read_rig_file(const std::string& path);
+GearPlay read_gear_play_file(const std::string& path);
 Board read_board_file(const std::string& path);
 
 // 4x4 row-major <-> pose. from_row_major fails (returns nullopt) when the
@@ -89,6 +112,10 @@ class DatasetWriter {
   void add_view(const cv::Mat& image, const Pose& base_T_ee);
   // ... or with the reported joint angles.
   void add_view(const cv::Mat& image, const Eigen::VectorXd& joints_rad);
+  // Writes rig.yaml: the base turned about `pivot` between the views.
+  void set_base_pivot(const BasePivot& pivot);
+  // Writes gear_play.yaml.
+  void set_gear_play(const GearPlay& play);
   void finish();
   int views() const { return static_cast<int>(entries_.size()); }
 

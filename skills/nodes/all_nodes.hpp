@@ -20,6 +20,7 @@ const NodeDeclaration& dock_node();
 const NodeDeclaration& lift_node();
 const NodeDeclaration& aggregate_node();
 const NodeDeclaration& stow_node();
+const NodeDeclaration& record_calibration_views_node();
 
 // All of the above.
 std::vector<const NodeDeclaration*> all_nodes();

@@ -98,9 +98,10 @@ TEST(DockMissions, AggregateComesAfterLift) {
 TEST(SkillNodes, EveryTypeDeclaresItsParameters) {
   exec::Registry r;
   skills::register_skill_nodes(r, skills::unbound_skill_context());
-  const std::vector<std::string> expected = {"aggregate", "center",         "dock",       "execute",
-                                             "lift",      "locate",         "plan_dock",  "search",
-                                             "stow",      "target_in_view", "view_target"};
+  const std::vector<std::string> expected = {
+      "aggregate", "center", "dock",           "execute",
+      "lift",      "locate", "plan_dock",      "record_calibration_views",
+      "search",    "stow",   "target_in_view", "view_target"};
   EXPECT_EQ(r.names(), expected);
   const exec::NodeType* center = r.find("center");
   ASSERT_NE(center, nullptr);

@@ -4,6 +4,7 @@
 
 #include <iostream>
 
+#include "app/calibration_nodes.hpp"
 #include "executive/builtin_nodes.hpp"
 #include "skills/skill_nodes.hpp"
 #include "tools/cli/command.hpp"
@@ -16,6 +17,8 @@ exec::Registry make_mission_registry() {
   exec::register_builtin_nodes(registry);
   // Declarations only: `dock6d run` binds the skills to a robot (app/mission_run.hpp).
   skills::register_skill_nodes(registry, skills::unbound_skill_context());
+  tools::register_calibration_nodes(registry, skills::unbound_skill_context(),
+                                    tools::unbound_calibration_context());
   return registry;
 }
 

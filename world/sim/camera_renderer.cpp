@@ -29,7 +29,7 @@ struct Poly {
   int n = 0;
   cv::Scalar color;
   double depth = 0;
-  int decal = -1;  // -1 plain, 0 tag, 1 marker
+  int decal = -1;  // -1 plain, 0 tag, 1 marker, 2 + i board tag i
 };
 
 cv::Scalar shade(const cv::Vec3b& c, const Eigen::Vector3d& normal_table) {
@@ -86,16 +86,12 @@ void add_face(std::vector<Poly>& polys, const Eigen::Isometry3d& cam_from_table,
   polys.push_back(poly);
 }
 
-}  // namespace
-
-SceneRenderer::SceneRenderer(int tag_id) {
-  apriltag_family_t* fam = tag36h11_create();
-  if (tag_id < 0 || static_cast<std::uint32_t>(tag_id) >= fam->ncodes) {
-    tag36h11_destroy(fam);
-    throw std::invalid_argument("tag id out of range for tag36h11");
-  }
-  image_u8_t* im = apriltag_to_image(fam, tag_id);
-  cells_ = im->width;
+// The tag's texture (BGR, one pixel a cell, white border included) at
+// `largest` pixels a cell down to 1, largest first. Each level from the
+// sharp cells by area averaging so edges stay where they are.
+std::vector<cv::Mat> tag_mip_levels(apriltag_family_t* fam, int tag_id, int largest, int* cells) {
+  image_u8_t* im = apriltag_to_image(fam, static_cast<std::uint32_t>(tag_id));
+  *cells = im->width;
   cv::Mat gray(im->height, im->width, CV_8UC1);
   for (int r = 0; r < im->height; ++r)
     for (int c = 0; c < im->width; ++c) gray.at<std::uint8_t>(r, c) = im->buf[r * im->stride + c];
@@ -103,22 +99,77 @@ SceneRenderer::SceneRenderer(int tag_id) {
   // does not link; the image is two plain allocations.
   std::free(im->buf);
   std::free(im);
-  tag36h11_destroy(fam);
   cv::Mat bgr;
   cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
-  // Mips: 10*2^7 = 1280 px down to 10 px. Each level from the sharp cells
-  // by area averaging so edges stay where they are.
   cv::Mat big;
-  cv::resize(bgr, big, cv::Size(cells_ * 128, cells_ * 128), 0, 0, cv::INTER_NEAREST);
-  for (int s = 128; s >= 1; s /= 2) {
+  const int n = *cells;
+  cv::resize(bgr, big, cv::Size(n * largest, n * largest), 0, 0, cv::INTER_NEAREST);
+  std::vector<cv::Mat> mips;
+  for (int s = largest; s >= 1; s /= 2) {
     cv::Mat level;
-    if (s == 128) {
+    if (s == largest) {
       level = big;
     } else {
-      cv::resize(big, level, cv::Size(cells_ * s, cells_ * s), 0, 0, cv::INTER_AREA);
+      cv::resize(big, level, cv::Size(n * s, n * s), 0, 0, cv::INTER_AREA);
     }
-    tag_mips_.push_back(level);
+    mips.push_back(level);
   }
+  return mips;
+}
+
+// Warps a tag texture (the mip level nearest its size) onto its projected
+// square `poly` (camera frame, in front of the camera).
+void draw_tag(const Poly& poly, const std::vector<cv::Mat>& mips, const PinholeModel& k,
+              cv::Mat& image) {
+  const cv::Rect frame(0, 0, image.cols, image.rows);
+  std::vector<cv::Point2f> dst(4);
+  float minx = 1e9f, miny = 1e9f, maxx = -1e9f, maxy = -1e9f;
+  for (int i = 0; i < 4; ++i) {
+    dst[i] = cv::Point2f(static_cast<float>(k.fx * poly.p[i].x() / poly.p[i].z() + k.cx),
+                         static_cast<float>(k.fy * poly.p[i].y() / poly.p[i].z() + k.cy));
+    minx = std::min(minx, dst[i].x);
+    maxx = std::max(maxx, dst[i].x);
+    miny = std::min(miny, dst[i].y);
+    maxy = std::max(maxy, dst[i].y);
+  }
+  const cv::Rect roi =
+      cv::Rect(static_cast<int>(std::floor(minx)) - 1, static_cast<int>(std::floor(miny)) - 1,
+               static_cast<int>(std::ceil(maxx - minx)) + 3,
+               static_cast<int>(std::ceil(maxy - miny)) + 3) &
+      frame;
+  if (roi.area() <= 0) return;
+  const double edge_px = std::max(maxx - minx, maxy - miny);
+  std::size_t level = 0;
+  while (level + 1 < mips.size() && mips[level + 1].cols >= edge_px) ++level;
+  const cv::Mat& tex = mips[level];
+  const float n = static_cast<float>(tex.cols);
+  // Texture pixel centres are integers: its edges are at -0.5 and n-0.5.
+  const std::vector<cv::Point2f> src = {
+      {-0.5f, -0.5f}, {n - 0.5f, -0.5f}, {n - 0.5f, n - 0.5f}, {-0.5f, n - 0.5f}};
+  for (auto& d : dst) d -= cv::Point2f(static_cast<float>(roi.x), static_cast<float>(roi.y));
+  const cv::Mat h = cv::getPerspectiveTransform(src, dst);
+  cv::Mat target = image(roi);
+  cv::warpPerspective(tex, target, h, roi.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+}
+
+}  // namespace
+
+SceneRenderer::SceneRenderer(int tag_id, const std::vector<int>& board_tag_ids) {
+  apriltag_family_t* fam = tag36h11_create();
+  const auto in_family = [fam](int id) {
+    return id >= 0 && static_cast<std::uint32_t>(id) < fam->ncodes;
+  };
+  bool ok = in_family(tag_id);
+  for (int id : board_tag_ids) ok = ok && in_family(id);
+  if (!ok) {
+    tag36h11_destroy(fam);
+    throw std::invalid_argument("tag id out of range for tag36h11");
+  }
+  // Mips: 10*2^7 = 1280 px down to 10 px.
+  tag_mips_ = tag_mip_levels(fam, tag_id, 128, &cells_);
+  int cells = cells_;
+  for (int id : board_tag_ids) board_mips_.emplace_back(id, tag_mip_levels(fam, id, 32, &cells));
+  tag36h11_destroy(fam);
 }
 
 void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_in_table,
@@ -138,6 +189,23 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
     add_face(table, cam_from_table, cam_pos, q, 4, Eigen::Vector3d::UnitZ(),
              shade(kTableColor, Eigen::Vector3d::UnitZ()));
     for (const auto& t : table) polys.push_back(t);
+  }
+  // The calibration board lies on the table: its paper and then its tags,
+  // unsorted, right after it.
+  if (scene.board_corners.size() == 4) {
+    const Eigen::Vector3d q[4] = {scene.board_corners[0], scene.board_corners[1],
+                                  scene.board_corners[2], scene.board_corners[3]};
+    add_face(polys, cam_from_table, cam_pos, q, 4, Eigen::Vector3d::UnitZ(),
+             shade(cv::Vec3b(235, 235, 235), Eigen::Vector3d::UnitZ()));
+    for (std::size_t i = 0; i < scene.board_tags.size(); ++i) {
+      const SceneDecal& d = scene.board_tags[i].decal;
+      const double a = 0.5 * d.size_m * cells_ / (cells_ - 2);  // with white border
+      const Eigen::Vector3d t[4] = {
+          d.pose * Eigen::Vector3d(-a, -a, 0), d.pose * Eigen::Vector3d(a, -a, 0),
+          d.pose * Eigen::Vector3d(a, a, 0), d.pose * Eigen::Vector3d(-a, a, 0)};
+      add_face(polys, cam_from_table, cam_pos, t, 4, -(d.pose.linear().col(2)),
+               cv::Scalar(255, 255, 255), 2 + static_cast<int>(i));
+    }
   }
   const std::size_t first_sorted = polys.size();
 
@@ -226,40 +294,18 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
   std::sort(polys.begin() + static_cast<std::ptrdiff_t>(first_sorted), polys.end(),
             [](const Poly& a, const Poly& b) { return a.depth > b.depth; });
 
-  const cv::Rect frame(0, 0, image.cols, image.rows);
   for (const Poly& poly : polys) {
-    if (poly.decal == 0) {
+    if (poly.decal == 0 || poly.decal >= 2) {
       bool in_front = true;
       for (int i = 0; i < 4; ++i) in_front = in_front && poly.p[i].z() > near;
       if (!in_front) continue;
-      std::vector<cv::Point2f> dst(4);
-      float minx = 1e9f, miny = 1e9f, maxx = -1e9f, maxy = -1e9f;
-      for (int i = 0; i < 4; ++i) {
-        dst[i] = cv::Point2f(static_cast<float>(k.fx * poly.p[i].x() / poly.p[i].z() + k.cx),
-                             static_cast<float>(k.fy * poly.p[i].y() / poly.p[i].z() + k.cy));
-        minx = std::min(minx, dst[i].x);
-        maxx = std::max(maxx, dst[i].x);
-        miny = std::min(miny, dst[i].y);
-        maxy = std::max(maxy, dst[i].y);
+      if (poly.decal == 0) {
+        draw_tag(poly, tag_mips_, k, image);
+        continue;
       }
-      const cv::Rect roi =
-          cv::Rect(static_cast<int>(std::floor(minx)) - 1, static_cast<int>(std::floor(miny)) - 1,
-                   static_cast<int>(std::ceil(maxx - minx)) + 3,
-                   static_cast<int>(std::ceil(maxy - miny)) + 3) &
-          frame;
-      if (roi.area() <= 0) continue;
-      const double edge_px = std::max(maxx - minx, maxy - miny);
-      std::size_t level = 0;
-      while (level + 1 < tag_mips_.size() && tag_mips_[level + 1].cols >= edge_px) ++level;
-      const cv::Mat& tex = tag_mips_[level];
-      const float n = static_cast<float>(tex.cols);
-      // Texture pixel centres are integers: its edges are at -0.5 and n-0.5.
-      const std::vector<cv::Point2f> src = {
-          {-0.5f, -0.5f}, {n - 0.5f, -0.5f}, {n - 0.5f, n - 0.5f}, {-0.5f, n - 0.5f}};
-      for (auto& d : dst) d -= cv::Point2f(static_cast<float>(roi.x), static_cast<float>(roi.y));
-      const cv::Mat h = cv::getPerspectiveTransform(src, dst);
-      cv::Mat target = image(roi);
-      cv::warpPerspective(tex, target, h, roi.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+      const int id = scene.board_tags[static_cast<std::size_t>(poly.decal - 2)].id;
+      for (const auto& [board_id, mips] : board_mips_)
+        if (board_id == id) draw_tag(poly, mips, k, image);
       continue;
     }
     Eigen::Vector3d clipped[8];
@@ -272,8 +318,12 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
 }
 
 CameraSensor::CameraSensor(const CameraOptions& camera, const NoiseProfile& noise, int tag_id,
-                           std::uint64_t seed)
-    : camera_(camera), noise_(noise), k_(pinhole(camera)), renderer_(tag_id), rng_(seed) {
+                           std::uint64_t seed, const std::vector<int>& board_tag_ids)
+    : camera_(camera),
+      noise_(noise),
+      k_(pinhole(camera)),
+      renderer_(tag_id, board_tag_ids),
+      rng_(seed) {
   const cv::Size size(camera.width_px, camera.height_px);
   distorted_ = false;
   for (double d : camera.distortion) distorted_ = distorted_ || d != 0;

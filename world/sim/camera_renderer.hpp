@@ -26,7 +26,9 @@ namespace dock6d::world::sim {
 // Draws a Scene with an ideal pinhole (no distortion, no noise).
 class SceneRenderer {
  public:
-  explicit SceneRenderer(int tag_id);
+  // `board_tag_ids`: the calibration board's tags (Scene::board_tags) it
+  // can draw besides the target's tag.
+  explicit SceneRenderer(int tag_id, const std::vector<int>& board_tag_ids = {});
   // `image` must be CV_8UC3 of the wanted size; (cx, cy) may be shifted for
   // a canvas larger than the sensor.
   void render(const Scene& scene, const Eigen::Isometry3d& camera_in_table, const PinholeModel& k,
@@ -36,6 +38,9 @@ class SceneRenderer {
  private:
   int cells_ = 10;                 // tag36h11 with its white border: 10 x 10
   std::vector<cv::Mat> tag_mips_;  // BGR, cells * 2^k pixels square, largest first
+  // The board's tags: id and mips (up to 32 px a cell: board tags are seen
+  // from farther than the target's).
+  std::vector<std::pair<int, std::vector<cv::Mat>>> board_mips_;
 };
 
 // The sensor: renderer + true lens distortion + exposure, blur and pixel
@@ -43,7 +48,7 @@ class SceneRenderer {
 class CameraSensor {
  public:
   CameraSensor(const CameraOptions& camera, const NoiseProfile& noise, int tag_id,
-               std::uint64_t seed);
+               std::uint64_t seed, const std::vector<int>& board_tag_ids = {});
   // One exposure of `scene` from its camera pose. `gain` scales brightness.
   cv::Mat capture(const Scene& scene, double gain);
   // Without distortion or noise (tests, video).

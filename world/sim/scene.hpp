@@ -22,6 +22,13 @@ struct SceneDecal {
   double size_m = 0;  // tag: edge of the black square; marker: edge of the square
 };
 
+// A tag of the calibration board: drawn right after the board, which is
+// drawn right after the table (both lie on it).
+struct SceneBoardTag {
+  int id = 0;
+  SceneDecal decal;  // the tag's frame and black-border edge
+};
+
 struct Scene {
   double time_s = 0;
   Eigen::Vector2d table_size_m{2, 2};
@@ -33,6 +40,10 @@ struct Scene {
   bool has_tag = false;
   SceneDecal tag;
   SceneDecal marker;
+  // The calibration board (world key calibration_board): its paper's corners
+  // on the table (none: no board) and its tags.
+  std::vector<Eigen::Vector3d> board_corners;
+  std::vector<SceneBoardTag> board_tags;
   Eigen::Isometry3d camera_in_table = Eigen::Isometry3d::Identity();
 };
 

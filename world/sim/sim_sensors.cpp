@@ -103,6 +103,24 @@ Scene SimWorld::Impl::scene() const {
   sc.tag.size_m = opt.target_module.tag_size_m;
   sc.marker.pose = td * marker_in_target_dock(opt.target_module);
   sc.marker.size_m = opt.target_module.marker_size_m;
+  if (opt.calibration_board) {
+    const CalibrationBoardOptions& b = *opt.calibration_board;
+    const Iso board = board_in_table(b);
+    const double hx = 0.5 * (b.columns * b.tag_size_m + (b.columns - 1) * b.gap_m) + b.margin_m;
+    const double hy = 0.5 * (b.rows * b.tag_size_m + (b.rows - 1) * b.gap_m) + b.margin_m;
+    // Counter-clockwise seen from above (the face's normal is the table's z).
+    for (const Vec3& c : {Vec3(-hx, hy, 0), Vec3(hx, hy, 0), Vec3(hx, -hy, 0), Vec3(-hx, -hy, 0)})
+      sc.board_corners.push_back(board * Vec3(c.x(), c.y(), 0.0001));
+    for (int r = 0; r < b.rows; ++r)
+      for (int c = 0; c < b.columns; ++c) {
+        SceneBoardTag t;
+        t.id = b.first_id + r * b.columns + c;
+        const Eigen::Vector2d at = b.tag_center_m(r, c);
+        t.decal.pose = board * translation(Vec3(at.x(), at.y(), 0));
+        t.decal.size_m = b.tag_size_m;
+        sc.board_tags.push_back(t);
+      }
+  }
   sc.camera_in_table = camera_pose();
   return sc;
 }

@@ -32,7 +32,8 @@ Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& at)
 VideoRecorder::VideoRecorder(const std::string& path, const SimWorld& world, VideoOptions options)
     : options_(options),
       writer_(std::make_unique<cv::VideoWriter>()),
-      renderer_(std::make_unique<SceneRenderer>(world.options().target_module.tag_id)) {
+      renderer_(std::make_unique<SceneRenderer>(world.options().target_module.tag_id,
+                                                board_tag_ids(world.options()))) {
   const auto& o = world.options();
   const double r = o.bar.half_length_m, h = o.pivot.height_m;
   // From outside the orbit, above the table, looking at the pivot's side of

@@ -127,6 +127,23 @@ void read_dock(MapReader r, DockEnvelope& d) {
   r.finish();
 }
 
+void read_calibration_board(MapReader r, CalibrationBoardOptions& b) {
+  r.get("columns", b.columns, Range::in(1, 40));
+  r.get("rows", b.rows, Range::in(1, 40));
+  r.get("tag_size_m", b.tag_size_m, Range::in(1e-3, 1));
+  r.get("gap_m", b.gap_m, Range::in(0, 1));
+  r.get("first_id", b.first_id, Range::in(0, 586));
+  r.get("position_m", b.position_m);
+  r.get("yaw_deg", b.yaw_deg, Range::in(-360, 360));
+  r.get("margin_m", b.margin_m, Range::in(0, 1));
+  if (b.first_id + b.columns * b.rows > 587)
+    r.fail(r.node("first_id"),
+           fmt::format("'first_id' {} with {} x {} tags runs past tag36h11's last id 586 "
+                       "(expected first_id + columns * rows <= 587)",
+                       b.first_id, b.columns, b.rows));
+  r.finish();
+}
+
 void read_camera(MapReader r, CameraOptions& c) {
   r.get("width_px", c.width_px, Range::in(16, 8192));
   r.get("height_px", c.height_px, Range::in(16, 8192));
@@ -322,6 +339,24 @@ TargetPlacement target_from_yaml(const YAML::Node& node, const std::string& file
   return as_world_error([&] { return read_target(node, file, t); });
 }
 
+Eigen::Isometry3d board_in_table(const CalibrationBoardOptions& b) {
+  // Lying face up: its z (into the board) points down into the table.
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.translation() = Eigen::Vector3d(b.position_m.x(), b.position_m.y(), 0.0002);
+  p.linear() = (Eigen::AngleAxisd(b.yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  return p;
+}
+
+std::vector<int> board_tag_ids(const WorldOptions& w) {
+  std::vector<int> ids;
+  if (!w.calibration_board) return ids;
+  const CalibrationBoardOptions& b = *w.calibration_board;
+  for (int i = 0; i < b.columns * b.rows; ++i) ids.push_back(b.first_id + i);
+  return ids;
+}
+
 std::string default_world_path() {
   // The source tree's missions/worlds/ (CMake defines DOCK6D_SOURCE_DIR for
   // this file: __FILE__ may be relative under a compiler cache).
@@ -354,6 +389,10 @@ WorldOptions read_world(const std::string& path) {
   r.get("rig_start_deg", w.rig_start_deg, Range::in(-360, 360));
   if (auto n = r.node("dock")) read_dock(MapReader(n, path, "dock"), w.dock);
   if (auto n = r.node("camera")) read_camera(MapReader(n, path, "camera"), w.camera);
+  if (auto n = r.node("calibration_board")) {
+    w.calibration_board.emplace();
+    read_calibration_board(MapReader(n, path, "calibration_board"), *w.calibration_board);
+  }
   if (auto n = r.node("noise_profiles")) {
     MapReader pr(n, path, "noise_profiles");
     for (const auto& kv : n) {

@@ -13,8 +13,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -179,6 +181,29 @@ struct NoiseProfile {
   }
 };
 
+// A printed board of tag36h11 tags lying flat on the table, for calibrating
+// the arm's camera (missions/calibrate.yaml). The grid is the one
+// calibration/synthetic_dataset.hpp's make_tag_board lays out: ids from
+// first_id row by row, board frame at the grid's centre with x right and y
+// down as printed and z into the board (down into the table). Drawn only:
+// it has no collision geometry (it is paper-thin; the calibration poses keep
+// the arm above it).
+struct CalibrationBoardOptions {
+  int columns = 6;
+  int rows = 4;
+  double tag_size_m = 0.04;              // black-border edge
+  double gap_m = 0.015;                  // between black borders
+  int first_id = 10;                     // clear of the target's tag (id 0 by default)
+  Eigen::Vector2d position_m{0.5, 0.0};  // the grid's centre on the table (x, y)
+  double yaw_deg = 0;                    // the board's x axis from the table's x axis
+  double margin_m = 0.02;                // white paper beyond the outer tags' black borders
+  // The tag's centre (id first_id + r * columns + c) in the board frame.
+  Eigen::Vector2d tag_center_m(int r, int c) const {
+    const double pitch = tag_size_m + gap_m;
+    return {(c - (columns - 1) / 2.0) * pitch, (r - (rows - 1) / 2.0) * pitch};
+  }
+};
+
 struct WorldOptions {
   std::string source_file;  // the world file (for messages)
   std::uint64_t seed = 1;
@@ -194,8 +219,9 @@ struct WorldOptions {
   double rig_start_deg = 0;
   DockEnvelope dock;
   CameraOptions camera;
-  std::map<std::string, NoiseProfile> noise_profiles;  // always has ideal, hardware_like
-  NoiseProfile noise;                                  // the active profile
+  std::optional<CalibrationBoardOptions> calibration_board;  // none unless the file has one
+  std::map<std::string, NoiseProfile> noise_profiles;        // always has ideal, hardware_like
+  NoiseProfile noise;                                        // the active profile
 };
 
 // missions/worlds/default.yaml of the source tree.
@@ -224,6 +250,12 @@ const std::vector<std::string>& noise_term_names();
 // A scenario's `target:` entry: {position_m, rpy_deg, on_wedge, wedge_angle_deg}.
 TargetPlacement target_from_yaml(const YAML::Node& node, const std::string& file,
                                  TargetPlacement defaults = {});
+
+// The calibration board's frame in the table frame (see CalibrationBoardOptions).
+Eigen::Isometry3d board_in_table(const CalibrationBoardOptions& board);
+
+// The calibration board's tag ids (none without a board).
+std::vector<int> board_tag_ids(const WorldOptions& world);
 
 // The true pinhole matrix entries from CameraOptions (fx from hfov when 0).
 struct PinholeModel {
