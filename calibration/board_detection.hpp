@@ -38,6 +38,11 @@ struct BoardObservations {
 // estimated).
 skills::vision::TagDetectorOptions calibration_detector_options(const Board& board);
 
+// The board's tags that `detector` finds in one image (one detection a
+// tag, the detector's best; tags not on the board are ignored).
+BoardView detect_board_view(skills::vision::TagDetector& detector, const Board& board,
+                            const cv::Mat& image, int pose_index);
+
 // Detects the board in every image of `dataset`. Throws DataError (at the
 // image's entry in poses.yaml) for an image that cannot be read. Tags not
 // on the board are ignored.

@@ -84,6 +84,29 @@ Eigen::Matrix<T, 2, 1> project(const T* k, const Eigen::Matrix<T, 3, 1>& p) {
   return {k[0] * xd + k[2], k[1] * yd + k[3]};
 }
 
+// One tag's four corners on the board (board frame, metres) and where they
+// were seen (pixels): the reprojection residuals the hand-eye and chain
+// problems share, (projected - seen) / sigma for u and v of each corner.
+struct TagReprojection {
+  Eigen::Isometry3d b0;  // the board's initial pose in the base frame
+  std::array<Eigen::Vector3d, 4> board_m;
+  std::array<Eigen::Vector2d, 4> px;
+  double inv_sigma;
+
+  // base_T_cam: the camera; db: the board's pose delta (6); k: the
+  // intrinsics (9); r: 8 residuals.
+  template <typename T>
+  void residuals(const Rigid<T>& base_T_cam, const T* db, const T* k, T* r) const {
+    const Rigid<T> base_T_board = Rigid<T>::from(b0) * pose_delta(db);
+    const Rigid<T> cam_T_board = base_T_cam.inverse() * base_T_board;
+    for (int c = 0; c < 4; ++c) {
+      const Eigen::Matrix<T, 2, 1> uv = project(k, cam_T_board * board_m[c].template cast<T>());
+      r[2 * c] = (uv.x() - T(px[c].x())) * T(inv_sigma);
+      r[2 * c + 1] = (uv.y() - T(px[c].y())) * T(inv_sigma);
+    }
+  }
+};
+
 inline std::array<double, kIntrinsicsSize> to_block(const world::CameraIntrinsics& c) {
   std::array<double, kIntrinsicsSize> k{c.fx, c.fy, c.cx, c.cy, 0, 0, 0, 0, 0};
   for (std::size_t i = 0; i < c.distortion.size() && i < 5; ++i) k[4 + i] = c.distortion[i];

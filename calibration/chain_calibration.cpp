@@ -87,10 +87,7 @@ struct ChainGeometry {
 struct TagCost {
   const ChainGeometry* geometry;
   Eigen::VectorXd q;
-  Pose b0;
-  std::array<Eigen::Vector3d, 4> board_m;
-  std::array<Eigen::Vector2d, 4> px;
-  double inv_sigma;
+  TagReprojection corners;
   bool has_connections;
 
   template <typename T>
@@ -102,13 +99,7 @@ struct TagCost {
     const T* db = p[b++];
     const T* k = p[b++];
     const Rigid<T> base_T_cam = geometry->camera_pose(q, offsets, conn, dcam);
-    const Rigid<T> base_T_board = Rigid<T>::from(b0) * pose_delta(db);
-    const Rigid<T> cam_T_board = base_T_cam.inverse() * base_T_board;
-    for (int c = 0; c < 4; ++c) {
-      const Eigen::Matrix<T, 2, 1> uv = project(k, cam_T_board * board_m[c].cast<T>());
-      r[2 * c] = (uv.x() - T(px[c].x())) * T(inv_sigma);
-      r[2 * c + 1] = (uv.y() - T(px[c].y())) * T(inv_sigma);
-    }
+    corners.residuals(base_T_cam, db, k, r);
     return true;
   }
 };
@@ -193,16 +184,11 @@ ChainCalibrationResult calibrate_chain(const model::Chain& chain, const BoardObs
   if (n >= 3) {
     const double spread = rotation_spread_deg(ee);
     if (spread < o.min_rotation_spread_deg)
-      throw DegenerateDataError(fmt::format(
-          "too little rotation for the chain calibration: the end dock turns {:.2f} deg (RMS) "
-          "about its second axis, need at least {:.2f} deg about two axes",
-          spread, o.min_rotation_spread_deg));
+      throw_too_little_rotation("chain calibration", "end dock", spread, o.min_rotation_spread_deg);
   }
   if (n < std::max(3, o.min_views))
-    throw DegenerateDataError(fmt::format(
-        "too few poses for the chain calibration: the board was found in {} image(s) ({} "
-        "without it), need at least {}",
-        n, obs.without_board.size(), std::max(3, o.min_views)));
+    throw_too_few_views("poses", "chain calibration", n, obs.without_board.size(),
+                        std::max(3, o.min_views));
   const Pose x0 = opencv_hand_eye(ee, cam_T_board, cv::CALIB_HAND_EYE_PARK);
   std::vector<Pose> boards;
   for (int i = 0; i < n; ++i) boards.push_back(ee[i] * x0 * cam_T_board[i]);
@@ -222,8 +208,10 @@ ChainCalibrationResult calibrate_chain(const model::Chain& chain, const BoardObs
   for (int i = 0; i < n; ++i)
     for (const auto& t : obs.views[i].tags) {
       auto* cost = new ceres::DynamicAutoDiffCostFunction<TagCost, 8>(
-          new TagCost{&geometry, joints_rad[obs.views[i].pose_index], b0, t.board_m, t.px,
-                      1.0 / o.corner_sigma_px, has_conn});
+          new TagCost{&geometry,
+                      joints_rad[obs.views[i].pose_index],
+                      {b0, t.board_m, t.px, 1.0 / o.corner_sigma_px},
+                      has_conn});
       std::vector<double*> blocks = {offsets.data()};
       cost->AddParameterBlock(dof);
       if (has_conn) {

@@ -18,22 +18,14 @@ namespace {
 
 // One tag's corners: camera_T_board = (E D(de) X0 D(dx))^-1 B0 D(db).
 struct TagCost {
-  Pose base_T_ee, x0, b0;
-  std::array<Eigen::Vector3d, 4> board_m;
-  std::array<Eigen::Vector2d, 4> px;
-  double inv_sigma;
+  Pose base_T_ee, x0;
+  TagReprojection corners;
 
   template <typename T>
   bool operator()(const T* de, const T* dx, const T* db, const T* k, T* r) const {
     const Rigid<T> base_T_cam =
         Rigid<T>::from(base_T_ee) * pose_delta(de) * Rigid<T>::from(x0) * pose_delta(dx);
-    const Rigid<T> base_T_board = Rigid<T>::from(b0) * pose_delta(db);
-    const Rigid<T> cam_T_board = base_T_cam.inverse() * base_T_board;
-    for (int c = 0; c < 4; ++c) {
-      const Eigen::Matrix<T, 2, 1> uv = project(k, cam_T_board * board_m[c].cast<T>());
-      r[2 * c] = (uv.x() - T(px[c].x())) * T(inv_sigma);
-      r[2 * c + 1] = (uv.y() - T(px[c].y())) * T(inv_sigma);
-    }
+    corners.residuals(base_T_cam, db, k, r);
     return true;
   }
 };
@@ -137,7 +129,7 @@ HandEyeResult refine_hand_eye(const BoardObservations& obs, const std::vector<Po
   for (int i = 0; i < n; ++i) {
     for (const auto& t : obs.views[i].tags) {
       auto* cost = new ceres::AutoDiffCostFunction<TagCost, 8, 6, 6, 6, 9>(
-          new TagCost{ee[i], x0, b0, t.board_m, t.px, 1.0 / o.corner_sigma_px});
+          new TagCost{ee[i], x0, {b0, t.board_m, t.px, 1.0 / o.corner_sigma_px}});
       reproj.push_back(
           problem.AddResidualBlock(cost, new ceres::HuberLoss(2 * o.huber_px / o.corner_sigma_px),
                                    de[i].data(), dx.data(), db.data(), k.data()));
@@ -183,10 +175,7 @@ HandEyeResult calibrate_hand_eye(const BoardObservations& obs, const std::vector
                                  const world::CameraIntrinsics& initial, const HandEyeOptions& o) {
   const int n = static_cast<int>(obs.views.size());
   if (n < o.min_views)
-    throw DegenerateDataError(fmt::format(
-        "too few poses for the hand-eye calibration: the board was found in {} image(s) ({} "
-        "without it), need at least {}",
-        n, obs.without_board.size(), o.min_views));
+    throw_too_few_views("poses", "hand-eye calibration", n, obs.without_board.size(), o.min_views);
   std::vector<Pose> ee, cam_T_board;
   for (const auto& v : obs.views) {
     ee.push_back(base_T_ee.at(v.pose_index));
@@ -194,10 +183,8 @@ HandEyeResult calibrate_hand_eye(const BoardObservations& obs, const std::vector
   }
   const double spread = rotation_spread_deg(ee);
   if (spread < o.min_rotation_spread_deg)
-    throw DegenerateDataError(fmt::format(
-        "too little rotation for the hand-eye calibration: the end effector turns {:.2f} deg "
-        "(RMS) about its second axis, need at least {:.2f} deg about two axes",
-        spread, o.min_rotation_spread_deg));
+    throw_too_little_rotation("hand-eye calibration", "end effector", spread,
+                              o.min_rotation_spread_deg);
 
   const Pose x0 = opencv_hand_eye(ee, cam_T_board, cv::CALIB_HAND_EYE_PARK);
   std::vector<Pose> boards;

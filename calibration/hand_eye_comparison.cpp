@@ -8,6 +8,7 @@
 #include <opencv2/calib3d.hpp>
 #include <random>
 
+#include "calibration/board_detection.hpp"
 #include "calibration/camera_model.hpp"
 #include "calibration/hand_eye.hpp"
 #include "calibration/intrinsics_calibration.hpp"
@@ -55,19 +56,7 @@ std::vector<HandEyeComparisonRow> compare_hand_eye(const HandEyeComparisonOption
       skills::vision::TagDetector detector(calibration_detector_options(scene.board), scene.camera);
       for (int i = 0; i < o.views; ++i) {
         const cv::Mat img = renderer.render(scene.camera_T_board(i), unsigned(seed * 1000 + i));
-        BoardView v;
-        v.pose_index = i;
-        for (const auto& det : detector.detect_all(img)) {
-          const BoardTag* tag = scene.board.find(det.id);
-          if (!tag) continue;
-          TagCorners tc;
-          tc.tag_id = det.id;
-          for (int c = 0; c < 4; ++c) {
-            tc.board_m[c] = tag->corners_m[c];
-            tc.px[c] = Eigen::Vector2d(det.corners_px[c].x, det.corners_px[c].y);
-          }
-          v.tags.push_back(tc);
-        }
+        BoardView v = detect_board_view(detector, scene.board, img, i);
         if (!v.tags.empty()) obs.views.push_back(v);
       }
     } else {

@@ -86,10 +86,7 @@ IntrinsicsResult calibrate_intrinsics(const BoardObservations& obs,
                                       const IntrinsicsOptions& o) {
   const int n = static_cast<int>(obs.views.size());
   if (n < o.min_views)
-    throw DegenerateDataError(fmt::format(
-        "too few views for the intrinsics: the board was found in {} image(s) ({} without it), "
-        "need at least {}",
-        n, obs.without_board.size(), o.min_views));
+    throw_too_few_views("views", "intrinsics", n, obs.without_board.size(), o.min_views);
   IntrinsicsResult out;
   for (const auto& v : obs.views) out.camera_T_board.push_back(board_pose_pnp(v, initial));
   const double spread = board_tilt_spread_deg(out.camera_T_board);

@@ -1,12 +1,31 @@
 // Ceres plumbing shared by the calibration problems (see solver_support.hpp).
 #include "calibration/solver_support.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <limits>
 #include <map>
 
+#include "calibration/calibration_error.hpp"
+
 namespace dock6d::calibration {
+
+void throw_too_few_views(const std::string& what, const std::string& problem, std::size_t found,
+                         std::size_t without, int needed) {
+  throw DegenerateDataError(fmt::format(
+      "too few {} for the {}: the board was found in {} image(s) ({} without it), need at least {}",
+      what, problem, found, without, needed));
+}
+
+void throw_too_little_rotation(const std::string& problem, const std::string& part,
+                               double spread_deg, double needed_deg) {
+  throw DegenerateDataError(
+      fmt::format("too little rotation for the {}: the {} turns {:.2f} deg (RMS) about its second "
+                  "axis, need at least {:.2f} deg about two axes",
+                  problem, part, spread_deg, needed_deg));
+}
 
 void add_pose_scalars(std::vector<ScalarRef>& out, double* block, const std::string& prefix,
                       double rot_scale_rad, double trans_scale_m) {

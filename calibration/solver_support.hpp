@@ -5,6 +5,7 @@
 
 #include <ceres/ceres.h>
 
+#include <cstddef>
 #include <set>
 #include <string>
 #include <vector>
@@ -22,6 +23,16 @@ struct ScalarRef {
   std::string unit;
   double scale = 1;  // a typical size of its error, to compare columns fairly
 };
+
+// The DegenerateDataError of a problem (`problem`: "hand-eye calibration")
+// whose board was found in `found` images (`without` without it), fewer
+// than `needed`; `what` names the images ("poses", "views").
+[[noreturn]] void throw_too_few_views(const std::string& what, const std::string& problem,
+                                      std::size_t found, std::size_t without, int needed);
+// The DegenerateDataError of a pose problem whose `part` ("end effector")
+// turns `spread_deg` (RMS) about its second axis, less than `needed_deg`.
+[[noreturn]] void throw_too_little_rotation(const std::string& problem, const std::string& part,
+                                            double spread_deg, double needed_deg);
 
 // Names for a 6-vector pose correction block: prefix.rx .. prefix.tz.
 void add_pose_scalars(std::vector<ScalarRef>& out, double* block, const std::string& prefix,

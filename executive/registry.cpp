@@ -4,22 +4,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <iterator>
 #include <stdexcept>
 
 namespace dock6d::exec {
 
 std::string_view to_string(NodeKind kind) {
-  switch (kind) {
-    case NodeKind::kAction:
-      return "action";
-    case NodeKind::kCondition:
-      return "condition";
-    case NodeKind::kControl:
-      return "control";
-    case NodeKind::kDecorator:
-      return "decorator";
-  }
-  return "?";
+  constexpr std::string_view kNames[] = {"action", "condition", "control", "decorator"};
+  static_assert(std::size(kNames) == static_cast<std::size_t>(NodeKind::kDecorator) + 1);
+  const auto i = static_cast<std::size_t>(kind);
+  return i < std::size(kNames) ? kNames[i] : "?";
 }
 
 NodeType::NodeType(std::string name, NodeKind kind, std::string meaning)

@@ -96,24 +96,40 @@ std::vector<std::string> csv_fields(const std::string& line) {
   return out;
 }
 
-// telemetry.csv as {column name: [values]}; empty fields and "inf" are null
-// (a joint the chain does not have yet, a blob out of view).
-json telemetry_json(const fs::path& path) {
+// A CSV file: its header's column names and its rows (blank lines
+// skipped). `kind` names the file in errors ("telemetry", "results"); a row
+// with another number of fields than the header is an error at its line.
+struct CsvFile {
+  std::vector<std::string> names;
+  std::vector<std::vector<std::string>> rows;
+};
+
+CsvFile read_csv(const fs::path& path, const std::string& kind) {
   std::ifstream in(path);
-  if (!in) throw ReplayError(path.string() + ": cannot read telemetry");
+  if (!in) throw ReplayError(path.string() + ": cannot read " + kind);
   std::string line;
-  if (!std::getline(in, line)) throw ReplayError(path.string() + ":1:1: empty telemetry file");
-  const std::vector<std::string> names = csv_fields(line);
-  std::vector<json> cols(names.size(), json::array());
+  if (!std::getline(in, line)) throw ReplayError(path.string() + ":1:1: empty " + kind + " file");
+  CsvFile out{csv_fields(line), {}};
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
-    const std::vector<std::string> f = csv_fields(line);
-    if (f.size() != names.size())
+    out.rows.push_back(csv_fields(line));
+    if (out.rows.back().size() != out.names.size())
       throw ReplayError(path.string() + ":" + std::to_string(line_no) +
-                        ":1: " + std::to_string(f.size()) + " fields (expected " +
-                        std::to_string(names.size()) + ")");
+                        ":1: " + std::to_string(out.rows.back().size()) + " fields (expected " +
+                        std::to_string(out.names.size()) + ")");
+  }
+  return out;
+}
+
+// telemetry.csv as {column name: [values]}; empty fields and "inf" are null
+// (a joint the chain does not have yet, a blob out of view).
+json telemetry_json(const fs::path& path) {
+  const CsvFile csv = read_csv(path, "telemetry");
+  const std::vector<std::string>& names = csv.names;
+  std::vector<json> cols(names.size(), json::array());
+  for (const std::vector<std::string>& f : csv.rows) {
     for (std::size_t i = 0; i < f.size(); ++i) {
       char* end = nullptr;
       const double v = std::strtod(f[i].c_str(), &end);
@@ -407,12 +423,14 @@ void replace_all(std::string& s, const std::string& key, const std::string& valu
     s.replace(at, key.size(), value);
 }
 
-// The page: the template with its CSS and script inlined and the data embedded.
+// The page: the template with the shared head, its CSS and script inlined
+// and the data embedded.
 std::string render_page(const ReplayOptions& o, const std::string& html_file,
                         const std::string& js_file, const std::string& title,
                         const std::string& assets_rel, const json& data) {
   const fs::path web = web_dir(o);
   std::string page = read_text(web / html_file);
+  replace_all(page, "{{HEAD}}", read_text(web / "head.html"));
   replace_all(page, "{{TITLE}}", html_escape(title));
   replace_all(page, "{{CSS}}", read_text(web / "replay.css"));
   replace_all(page, "{{ASSETS}}", assets_rel);
@@ -543,11 +561,8 @@ std::string write_run_replay(const std::string& run_dir, const ReplayOptions& op
 std::string write_batch_index(const std::string& batch_dir, const ReplayOptions& options) {
   const fs::path dir(batch_dir);
   const fs::path csv = dir / "results.csv";
-  std::ifstream in(csv);
-  if (!in) throw ReplayError(csv.string() + ": cannot read");
-  std::string line;
-  if (!std::getline(in, line)) throw ReplayError(csv.string() + ":1:1: empty results file");
-  const std::vector<std::string> names = csv_fields(line);
+  const CsvFile results = read_csv(csv, "results");
+  const std::vector<std::string>& names = results.names;
   const auto col = [&](const std::string& n) {
     for (std::size_t i = 0; i < names.size(); ++i)
       if (names[i] == n) return static_cast<int>(i);
@@ -564,15 +579,7 @@ std::string write_batch_index(const std::string& batch_dir, const ReplayOptions&
   copy_three(options, dir);
   std::vector<RunSummary> runs;
   json run_list = json::array();
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    const std::vector<std::string> f = csv_fields(line);
-    if (f.size() != names.size())
-      throw ReplayError(csv.string() + ":" + std::to_string(line_no) +
-                        ":1: " + std::to_string(f.size()) + " fields (expected " +
-                        std::to_string(names.size()) + ")");
+  for (const std::vector<std::string>& f : results.rows) {
     RunSummary s;
     s.scenario = f[static_cast<std::size_t>(c_scen)];
     s.category = f[static_cast<std::size_t>(c_cat)];

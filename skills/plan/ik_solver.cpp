@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 #include "skills/plan/fast_ik.hpp"
@@ -116,15 +117,10 @@ PsoIkOptions pso_options(const std::map<std::string, double>& v) {
 }  // namespace
 
 const char* to_string(IkStatus s) {
-  switch (s) {
-    case IkStatus::kSolved:
-      return "solved";
-    case IkStatus::kBestEffort:
-      return "best_effort";
-    case IkStatus::kInvalidInput:
-      return "invalid_input";
-  }
-  return "?";
+  constexpr const char* kNames[] = {"solved", "best_effort", "invalid_input"};
+  static_assert(std::size(kNames) == static_cast<std::size_t>(IkStatus::kInvalidInput) + 1);
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kNames) ? kNames[i] : "?";
 }
 
 std::vector<std::string> ik_solver_names() { return {"fast", "pso", "pso_paper"}; }

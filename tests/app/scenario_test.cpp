@@ -273,7 +273,17 @@ TEST(Table1File, HasThePapersNineRows) {
 namespace dock6d::tools {
 namespace {
 
-const char* kJittered = R"(defaults:
+// A row with its own jitter (yaw only); kJittered has it among rows that
+// take the defaults.
+const std::string kC3Right = R"(  - name: C-3 right
+    category: C-3
+    target: {position_m: [0.50, 0.071, 0.0], rpy_deg: [0, 0, 90]}
+    on_wedge: true
+    jitter: {yaw_deg: 3}
+    seed: 7
+)";
+
+const std::string kJittered = R"(defaults:
   jitter: {position_m: 0.02, yaw_deg: 6, rig_start_deg: 2}
 scenarios:
   - name: C-1 near
@@ -281,13 +291,7 @@ scenarios:
     target: {position_m: [0.50, 0.00, 0.0], rpy_deg: [0, 0, 90]}
     rig_start_deg: 3.0
     seed: 1
-  - name: C-3 right
-    category: C-3
-    target: {position_m: [0.50, 0.071, 0.0], rpy_deg: [0, 0, 90]}
-    on_wedge: true
-    jitter: {yaw_deg: 3}
-    seed: 7
-  - name: C-4
+)" + kC3Right + R"(  - name: C-4
     category: C-4
     random_from: [C-1 near, C-3 right]
     seed: 100
@@ -358,15 +362,7 @@ TEST(ScenarioJitter, DrawsWithinBoundsPerSeedAndRepeatsForASeed) {
 
 TEST(ScenarioJitter, OnlyTheNamedTermsMove) {
   const ScenarioFile f = parse_scenario_text(kJittered, "s.yaml");
-  const ScenarioFile only_yaw = parse_scenario_text(R"(scenarios:
-  - name: C-3 right
-    category: C-3
-    target: {position_m: [0.50, 0.071, 0.0], rpy_deg: [0, 0, 90]}
-    on_wedge: true
-    jitter: {yaw_deg: 3}
-    seed: 7
-)",
-                                                    "s.yaml");
+  const ScenarioFile only_yaw = parse_scenario_text("scenarios:\n" + kC3Right, "s.yaml");
   const ResolvedScenario r = resolve_scenario(only_yaw, only_yaw.scenarios[0], 20005);
   EXPECT_EQ(r.target.position_m, only_yaw.scenarios[0].target.position_m);
   EXPECT_EQ(r.rig_start_deg, only_yaw.scenarios[0].rig_start_deg);

@@ -7,6 +7,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
+#include <ostream>
+#include <stdexcept>
 #include <string>
 
 #include "app/faults.hpp"
@@ -18,33 +21,19 @@ using dock6d::testing::run_bounded;
 
 namespace {
 
-int world_rejects(const std::string& path) {
-  try {
-    dock6d::world::sim::load_world_options(path);
-  } catch (const dock6d::world::sim::WorldFileError& e) {
-    return std::string(e.what()).find(path + ":1:1:") == 0 ? 0 : 1;
-  }
-  return 1;
-}
+void load_world(const std::string& path) { dock6d::world::sim::load_world_options(path); }
+void load_scenario(const std::string& path) { dock6d::tools::load_scenario_file(path); }
+void load_faults(const std::string& path) { dock6d::tools::load_fault_plan(path); }
 
-int scenario_rejects(const std::string& path) {
+// What the loader threw as `Error` ("" when it threw nothing).
+template <typename Error, void (*load)(const std::string&)>
+std::string thrown(const std::string& path) {
   try {
-    dock6d::tools::load_scenario_file(path);
-  } catch (const dock6d::tools::ScenarioError& e) {
-    return std::string(e.what()).find(path + ":1:1:") == 0 ? 0 : 1;
+    load(path);
+  } catch (const Error& e) {
+    return e.what();
   }
-  return 1;
-}
-
-int faults_reject(const std::string& path) {
-  try {
-    dock6d::tools::load_fault_plan(path);
-  } catch (const std::runtime_error& e) {
-    return std::string(e.what()).find(path + ":1:1: cannot open the file: not a regular file") == 0
-               ? 0
-               : 1;
-  }
-  return 1;
+  return "";
 }
 
 struct Fifo {
@@ -55,34 +44,45 @@ struct Fifo {
   ~Fifo() { std::filesystem::remove(path); }
 };
 
-TEST(SpecialFileInputs, WorldFileDevZeroIsAnErrorNotAHang) {
-  EXPECT_EQ(run_bounded([] { return world_rejects("/dev/zero"); }), 0);
+// One loader and one file that never ends: the error must start with
+// "PATH:1:1:" and then `message`.
+struct SpecialFile {
+  const char* name;
+  std::string (*load)(const std::string& path);
+  bool fifo;  // a FIFO, else /dev/zero
+  const char* message;
+};
+
+const SpecialFile kCases[] = {
+    {"WorldFileDevZero", thrown<dock6d::world::sim::WorldFileError, load_world>, false, ""},
+    {"WorldFileFifo", thrown<dock6d::world::sim::WorldFileError, load_world>, true, ""},
+    {"ScenarioFileDevZero", thrown<dock6d::tools::ScenarioError, load_scenario>, false, ""},
+    {"ScenarioFileFifo", thrown<dock6d::tools::ScenarioError, load_scenario>, true, ""},
+    {"FaultFileDevZero", thrown<std::runtime_error, load_faults>, false,
+     " cannot open the file: not a regular file"},
+    {"FaultFileFifo", thrown<std::runtime_error, load_faults>, true,
+     " cannot open the file: not a regular file"},
+};
+
+void PrintTo(const SpecialFile& c, std::ostream* os) { *os << c.name; }
+
+class SpecialFileInputs : public ::testing::TestWithParam<SpecialFile> {};
+
+TEST_P(SpecialFileInputs, IsAnErrorNotAHang) {
+  const SpecialFile& c = GetParam();
+  std::optional<Fifo> fifo;
+  if (c.fifo) fifo.emplace();
+  const std::string path = c.fifo ? fifo->path : "/dev/zero";
+  EXPECT_EQ(run_bounded([&] { return c.load(path).find(path + ":1:1:" + c.message) == 0 ? 0 : 1; }),
+            0);
 }
 
-TEST(SpecialFileInputs, WorldFileFifoIsAnErrorNotAHang) {
-  Fifo fifo;
-  EXPECT_EQ(run_bounded([&] { return world_rejects(fifo.path); }), 0);
-}
+INSTANTIATE_TEST_SUITE_P(, SpecialFileInputs, ::testing::ValuesIn(kCases),
+                         [](const ::testing::TestParamInfo<SpecialFile>& i) {
+                           return std::string(i.param.name);
+                         });
 
-TEST(SpecialFileInputs, ScenarioFileDevZeroIsAnErrorNotAHang) {
-  EXPECT_EQ(run_bounded([] { return scenario_rejects("/dev/zero"); }), 0);
-}
-
-TEST(SpecialFileInputs, ScenarioFileFifoIsAnErrorNotAHang) {
-  Fifo fifo;
-  EXPECT_EQ(run_bounded([&] { return scenario_rejects(fifo.path); }), 0);
-}
-
-TEST(SpecialFileInputs, FaultFileDevZeroIsAnErrorNotAHang) {
-  EXPECT_EQ(run_bounded([] { return faults_reject("/dev/zero"); }), 0);
-}
-
-TEST(SpecialFileInputs, FaultFileFifoIsAnErrorNotAHang) {
-  Fifo fifo;
-  EXPECT_EQ(run_bounded([&] { return faults_reject(fifo.path); }), 0);
-}
-
-TEST(SpecialFileInputs, RunWithDevZeroWorldExitsTwo) {
+TEST(SpecialFileRun, RunWithDevZeroWorldExitsTwo) {
   const std::string cmd = std::string("timeout 20 ") + DOCK6D_BINARY + " run " + DOCK6D_SOURCE_DIR +
                           "/missions/dock.yaml --world /dev/zero --out " +
                           (std::filesystem::temp_directory_path() / "dock6d_devzero_run").string() +

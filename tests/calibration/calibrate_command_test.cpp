@@ -19,6 +19,7 @@
 #include "calibration/dataset.hpp"
 #include "calibration/synthetic_dataset.hpp"
 #include "tests/support/dock6d_cli.hpp"
+#include "tests/support/opencv_intrinsics.hpp"
 #include "world/model/chain_io.hpp"
 
 namespace dock6d::calibration {
@@ -108,26 +109,11 @@ TEST(CalibrateCommand, IntrinsicsOnRenderedImagesAgreeWithOpenCv) {
   // cv::calibrateCamera on the same corners.
   const Dataset d = read_dataset(f.dir.string(), PoseKind::kNone);
   const BoardObservations obs = detect_board(d);
-  std::vector<std::vector<cv::Point3f>> obj;
-  std::vector<std::vector<cv::Point2f>> img;
-  for (const auto& v : obs.views) {
-    obj.emplace_back();
-    img.emplace_back();
-    for (const auto& tag : v.tags)
-      for (int k = 0; k < 4; ++k) {
-        obj.back().emplace_back(float(tag.board_m[k].x()), float(tag.board_m[k].y()), 0.f);
-        img.back().emplace_back(float(tag.px[k].x()), float(tag.px[k].y()));
-      }
-  }
-  cv::Mat kmat = (cv::Mat_<double>(3, 3) << start.fx, 0, start.cx, 0, start.fy, start.cy, 0, 0, 1);
-  cv::Mat dist = cv::Mat::zeros(1, 5, CV_64F);
-  std::vector<cv::Mat> rv, tv;
-  const double cv_rms = cv::calibrateCamera(obj, img, cv::Size(640, 480), kmat, dist, rv, tv,
-                                            cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K3);
-  EXPECT_NEAR(c.intrinsics.fx, kmat.at<double>(0, 0), 0.003 * t.fx);
-  EXPECT_NEAR(c.intrinsics.cx, kmat.at<double>(0, 2), 1.0);
-  EXPECT_NEAR(c.intrinsics.distortion[0], dist.at<double>(0), 0.01);
-  EXPECT_NEAR(c.rms_px, cv_rms, 0.02);
+  const testing::OpenCvIntrinsics peer = testing::opencv_intrinsics(obs, start);
+  EXPECT_NEAR(c.intrinsics.fx, peer.k.at<double>(0, 0), 0.003 * t.fx);
+  EXPECT_NEAR(c.intrinsics.cx, peer.k.at<double>(0, 2), 1.0);
+  EXPECT_NEAR(c.intrinsics.distortion[0], peer.dist.at<double>(0), 0.01);
+  EXPECT_NEAR(c.rms_px, peer.rms_px, 0.02);
 }
 
 TEST(CalibrateCommand, ChainOnRenderedImages) {

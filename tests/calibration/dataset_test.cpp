@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <ostream>
+#include <string>
 
 #include "calibration/calibration_error.hpp"
 #include "calibration/synthetic_dataset.hpp"
@@ -62,62 +64,59 @@ TEST(Dataset, MissingFileIsAnErrorAtTheFile) {
             std::string::npos);
 }
 
-TEST(Dataset, UnknownKeyIsAnErrorAtItsLine) {
-  const fs::path dir = small_dataset("unknown");
-  write(dir / "camera.yaml",
-        "width: 640\nheight: 480\nfx: 500\nfy: 500\ncx: 320\ncy: 240\n"
-        "distortion: [0, 0, 0, 0, 0]\nfocal: 3\n");
-  const std::string e = error_of(dir, PoseKind::kEndEffector);
-  EXPECT_NE(e.find("camera.yaml:8:1: unknown key 'focal' in camera.yaml"), std::string::npos) << e;
+// One file of a small dataset replaced by a malformed one, and the error
+// read_dataset must report (file:line:column and what is wrong).
+struct BadFile {
+  const char* name;
+  const char* file;
+  const char* text;
+  PoseKind kind;
+  const char* error;
+};
+
+void PrintTo(const BadFile& c, std::ostream* os) { *os << c.name; }
+
+const BadFile kBadFiles[] = {
+    {"UnknownKeyIsAnErrorAtItsLine", "camera.yaml",
+     "width: 640\nheight: 480\nfx: 500\nfy: 500\ncx: 320\ncy: 240\n"
+     "distortion: [0, 0, 0, 0, 0]\nfocal: 3\n",
+     PoseKind::kEndEffector, "camera.yaml:8:1: unknown key 'focal' in camera.yaml"},
+    {"WrongDistortionCountIsAnError", "camera.yaml",
+     "width: 640\nheight: 480\nfx: 500\nfy: 500\ncx: 320\ncy: 240\ndistortion: [0, 0, 0]\n",
+     PoseKind::kEndEffector,
+     "camera.yaml:7:13: 'distortion' has 3 values (expected a list of 5 numbers)"},
+    {"NonRigidPoseIsAnError", "poses.yaml",
+     "poses:\n  - image: view_000.png\n    base_T_ee: [2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, "
+     "0, 1]\n",
+     PoseKind::kEndEffector, "poses.yaml:3:16: poses[0].base_T_ee is not a rigid transform"},
+    {"MissingImageIsAnError", "poses.yaml",
+     "poses:\n  - {image: nowhere.png, joints_rad: [0, 0]}\n", PoseKind::kJoints,
+     "poses.yaml:2:13: poses[0].image 'nowhere.png' does not exist"},
+    {"JointVectorsOfDifferentLengthsAreAnError", "poses.yaml",
+     "poses:\n  - {image: view_000.png, joints_rad: [0, 0, 0]}\n"
+     "  - {image: view_001.png, joints_rad: [0, 0]}\n",
+     PoseKind::kJoints, "poses.yaml:3:39: poses[1].joints_rad has 2 angles, expected 3"},
+    {"RepeatedTagIdIsAnError", "board.yaml",
+     "family: tag36h11\ntags:\n"
+     "  - {id: 1, corners_m: [[0, 0.05, 0], [0.05, 0.05, 0], [0.05, 0, 0], [0, 0, 0]]}\n"
+     "  - {id: 1, corners_m: [[0, 0.05, 0], [0.05, 0.05, 0], [0.05, 0, 0], [0, 0, 0]]}\n",
+     PoseKind::kEndEffector, "board.yaml:4:10: tag id 1 appears twice"},
+};
+
+class DatasetBadFile : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(DatasetBadFile, IsADataErrorAtItsPlace) {
+  const BadFile& c = GetParam();
+  const fs::path dir = small_dataset(c.name);
+  write(dir / c.file, c.text);
+  const std::string e = error_of(dir, c.kind);
+  EXPECT_NE(e.find(c.error), std::string::npos) << e;
 }
 
-TEST(Dataset, WrongDistortionCountIsAnError) {
-  const fs::path dir = small_dataset("distortion");
-  write(dir / "camera.yaml",
-        "width: 640\nheight: 480\nfx: 500\nfy: 500\ncx: 320\ncy: 240\ndistortion: [0, 0, 0]\n");
-  const std::string e = error_of(dir, PoseKind::kEndEffector);
-  EXPECT_NE(e.find("camera.yaml:7:13: 'distortion' has 3 values (expected a list of 5 numbers)"),
-            std::string::npos)
-      << e;
-}
-
-TEST(Dataset, NonRigidPoseAndMissingImageAreErrors) {
-  const fs::path dir = small_dataset("pose");
-  write(
-      dir / "poses.yaml",
-      "poses:\n  - image: view_000.png\n    base_T_ee: [2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, "
-      "0, 1]\n");
-  std::string e = error_of(dir, PoseKind::kEndEffector);
-  EXPECT_NE(e.find("poses.yaml:3:16: poses[0].base_T_ee is not a rigid transform"),
-            std::string::npos)
-      << e;
-  write(dir / "poses.yaml", "poses:\n  - {image: nowhere.png, joints_rad: [0, 0]}\n");
-  e = error_of(dir, PoseKind::kJoints);
-  EXPECT_NE(e.find("poses.yaml:2:13: poses[0].image 'nowhere.png' does not exist"),
-            std::string::npos)
-      << e;
-}
-
-TEST(Dataset, JointVectorsOfDifferentLengthsAreAnError) {
-  const fs::path dir = small_dataset("joints");
-  write(dir / "poses.yaml",
-        "poses:\n  - {image: view_000.png, joints_rad: [0, 0, 0]}\n"
-        "  - {image: view_001.png, joints_rad: [0, 0]}\n");
-  const std::string e = error_of(dir, PoseKind::kJoints);
-  EXPECT_NE(e.find("poses.yaml:3:39: poses[1].joints_rad has 2 angles, expected 3"),
-            std::string::npos)
-      << e;
-}
-
-TEST(Dataset, RepeatedTagIdIsAnError) {
-  const fs::path dir = small_dataset("board");
-  write(dir / "board.yaml",
-        "family: tag36h11\ntags:\n"
-        "  - {id: 1, corners_m: [[0, 0.05, 0], [0.05, 0.05, 0], [0.05, 0, 0], [0, 0, 0]]}\n"
-        "  - {id: 1, corners_m: [[0, 0.05, 0], [0.05, 0.05, 0], [0.05, 0, 0], [0, 0, 0]]}\n");
-  const std::string e = error_of(dir, PoseKind::kEndEffector);
-  EXPECT_NE(e.find("board.yaml:4:10: tag id 1 appears twice"), std::string::npos) << e;
-}
+INSTANTIATE_TEST_SUITE_P(, DatasetBadFile, ::testing::ValuesIn(kBadFiles),
+                         [](const ::testing::TestParamInfo<BadFile>& i) {
+                           return std::string(i.param.name);
+                         });
 
 TEST(Dataset, AtomicWriteReplacesTheWholeFile) {
   const fs::path dir = testing::scratch_path("calib_dataset", "atomic");

@@ -69,15 +69,21 @@ TEST(HandEye, ModellingPoseErrorBeatsTrustingThePoses) {
   EXPECT_LT(modelled, trusted);
 }
 
-TEST(HandEye, TooFewPosesFailWithTheReason) {
-  const HandEyeScene s = make_hand_eye_scene(5, 4);
-  std::mt19937_64 rng(5);
+// Why calibrate_hand_eye refused the scene ("" when it did not).
+std::string refusal(const HandEyeScene& s, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
   try {
     calibrate_hand_eye(projected(s, 0.3, rng), s.base_T_ee, s.camera);
-    FAIL() << "4 poses accepted";
   } catch (const DegenerateDataError& e) {
-    EXPECT_NE(std::string(e.what()).find("too few poses"), std::string::npos) << e.what();
+    return e.what();
   }
+  return "";
+}
+
+TEST(HandEye, TooFewPosesFailWithTheReason) {
+  const HandEyeScene s = make_hand_eye_scene(5, 4);
+  const std::string why = refusal(s, 5);
+  EXPECT_NE(why.find("too few poses"), std::string::npos) << "4 poses: '" << why << "'";
 }
 
 TEST(HandEye, RotationAboutOneAxisFailsWithTheReason) {
@@ -92,13 +98,9 @@ TEST(HandEye, RotationAboutOneAxisFailsWithTheReason) {
         Eigen::AngleAxisd((i - 5) * 2 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     s.base_T_ee.push_back(first * s.ee_T_camera * turn * s.ee_T_camera.inverse());
   }
-  std::mt19937_64 rng(6);
-  try {
-    calibrate_hand_eye(projected(s, 0.3, rng), s.base_T_ee, s.camera);
-    FAIL() << "rotation about one axis accepted";
-  } catch (const DegenerateDataError& e) {
-    EXPECT_NE(std::string(e.what()).find("too little rotation"), std::string::npos) << e.what();
-  }
+  const std::string why = refusal(s, 6);
+  EXPECT_NE(why.find("too little rotation"), std::string::npos)
+      << "rotation about one axis: '" << why << "'";
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "calibration/calibration_error.hpp"
 #include "calibration/synthetic_dataset.hpp"
+#include "tests/support/opencv_intrinsics.hpp"
 
 namespace dock6d::calibration {
 namespace {
@@ -48,29 +49,13 @@ TEST(IntrinsicsCalibration, RecoversTheCameraAndAgreesWithOpenCv) {
   EXPECT_GT(r.summary.find("fx")->sigma, 0);
   EXPECT_LT(r.summary.find("fx")->sigma, 2.0);
 
-  std::vector<std::vector<cv::Point3f>> obj;
-  std::vector<std::vector<cv::Point2f>> img;
-  for (const auto& v : obs.views) {
-    obj.emplace_back();
-    img.emplace_back();
-    for (const auto& t : v.tags)
-      for (int k = 0; k < 4; ++k) {
-        obj.back().emplace_back(float(t.board_m[k].x()), float(t.board_m[k].y()), 0.f);
-        img.back().emplace_back(float(t.px[k].x()), float(t.px[k].y()));
-      }
-  }
-  const auto& k0 = s.camera;
-  cv::Mat kmat = (cv::Mat_<double>(3, 3) << k0.fx, 0, k0.cx, 0, k0.fy, k0.cy, 0, 0, 1);
-  cv::Mat dist = cv::Mat::zeros(1, 5, CV_64F);
-  std::vector<cv::Mat> rv, tv;
-  const double cv_rms = cv::calibrateCamera(obj, img, cv::Size(640, 480), kmat, dist, rv, tv,
-                                            cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K3);
-  EXPECT_NEAR(r.intrinsics.fx, kmat.at<double>(0, 0), 0.1);
-  EXPECT_NEAR(r.intrinsics.fy, kmat.at<double>(1, 1), 0.1);
-  EXPECT_NEAR(r.intrinsics.cx, kmat.at<double>(0, 2), 0.1);
-  EXPECT_NEAR(r.intrinsics.cy, kmat.at<double>(1, 2), 0.1);
-  EXPECT_NEAR(r.intrinsics.distortion[0], dist.at<double>(0), 1e-3);
-  EXPECT_NEAR(r.summary.rms_px, cv_rms, 0.01);
+  const testing::OpenCvIntrinsics peer = testing::opencv_intrinsics(obs, s.camera);
+  EXPECT_NEAR(r.intrinsics.fx, peer.k.at<double>(0, 0), 0.1);
+  EXPECT_NEAR(r.intrinsics.fy, peer.k.at<double>(1, 1), 0.1);
+  EXPECT_NEAR(r.intrinsics.cx, peer.k.at<double>(0, 2), 0.1);
+  EXPECT_NEAR(r.intrinsics.cy, peer.k.at<double>(1, 2), 0.1);
+  EXPECT_NEAR(r.intrinsics.distortion[0], peer.dist.at<double>(0), 1e-3);
+  EXPECT_NEAR(r.summary.rms_px, peer.rms_px, 0.01);
 }
 
 TEST(IntrinsicsCalibration, TooFewViewsOrOneOrientationFail) {

@@ -9,14 +9,28 @@
 //   EXPECT_EQ(t.ticks, (Lines{"sequence:R cond[0]:S act[1]:R",
 //                             "sequence:S act[1]:S"}));
 //
+// Most cases are rows of a table (TickCase) run by expect_ticks():
+//
+//   const TickCase kCases[] = {
+//       TickCase("ResumesAtTheRunningChild", "  sequence: [cond: {}, act: {}]\n",
+//                {{"act", "/sequence/act[1]", "RUNNING, SUCCESS"}}, "SUCCESS",
+//                {"sequence:R cond[0]:S act[1]:R", "sequence:S act[1]:S"})};
+//   class ConformanceSequenceTicks : public TickCases {};
+//   TEST_P(ConformanceSequenceTicks, Ticks) { expect_ticks(GetParam()); }
+//   INSTANTIATE_TEST_SUITE_P(, ConformanceSequenceTicks, ValuesIn(kCases), case_name);
+//
 // One string per tick, nodes in tree order by label: `label:R`, `:S`, `:F`
 // for the status the node returned, `label:halt` for a halt while RUNNING,
 // `label:R+halt` for both in one tick.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <functional>
+#include <ostream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/executive/exec_test_nodes.hpp"
@@ -85,5 +99,52 @@ inline Ticks run_ticks(testing::MissionHarness& h, const std::string& tree, int 
 inline std::string load_errors(testing::MissionHarness& h, const std::string& tree) {
   return load_mission_text(mission_text(tree), "mission.yaml", h.registry()).report();
 }
+
+// One conformance case: the tree, its scripts, and what the run must give.
+struct TickCase {
+  TickCase(const char* name, std::string tree, std::vector<Scripted> scripts,
+           const std::string& outcome, std::vector<std::string> ticks,
+           std::vector<std::pair<std::string, int>> node_ticks = {}, std::string failed_node = "")
+      : name(name),
+        tree(std::move(tree)),
+        scripts(std::move(scripts)),
+        outcome(parse_outcome(outcome)),
+        ticks(std::move(ticks)),
+        node_ticks(std::move(node_ticks)),
+        failed_node(std::move(failed_node)) {}
+
+  const char* name;                                     // the test's name
+  std::string tree;                                     // the lines under tree:
+  std::vector<Scripted> scripts;                        // the stand-ins' scripts
+  Outcome outcome;                                      // the root's status (and code) at the end
+  std::vector<std::string> ticks;                       // one line per tick; not checked when empty
+  std::vector<std::pair<std::string, int>> node_ticks;  // ticks a type or path got
+  std::string failed_node;  // the node the failure names; not checked when empty
+};
+
+inline void PrintTo(const TickCase& c, std::ostream* os) { *os << c.name; }
+inline std::string case_name(const ::testing::TestParamInfo<TickCase>& info) {
+  return info.param.name;
+}
+
+// Runs one case in a fresh harness and checks everything it names.
+inline void expect_ticks(const TickCase& c) {
+  auto h = make_harness();
+  apply(*h, c.scripts);
+  const Ticks t = run_ticks(*h, c.tree);
+  EXPECT_EQ(t.status, c.outcome.status);
+  if (!c.outcome.code.empty()) {
+    EXPECT_EQ(t.reason.code, c.outcome.code);
+  }
+  if (!c.ticks.empty()) {
+    EXPECT_EQ(t.ticks, c.ticks);
+  }
+  if (!c.failed_node.empty()) {
+    EXPECT_EQ(t.reason.node, c.failed_node);
+  }
+  for (const auto& [node, ticks] : c.node_ticks) EXPECT_EQ(h->stats(node).ticks, ticks) << node;
+}
+
+class TickCases : public ::testing::TestWithParam<TickCase> {};
 
 }  // namespace dock6d::exec::test

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,39 @@ using Lines = std::vector<std::string>;
 inline std::string mission_text(const std::string& tree, double tick_period_s = 0.1) {
   return "mission: t\ntick_period_s: " + format_double(tick_period_s) +
          "\nmax_time_s: 10\ntree:\n" + tree;
+}
+
+// A scripted stand-in: every node of `type`, or with `path` only that one.
+struct Scripted {
+  std::string type;
+  std::string path;  // "" for every node of the type
+  std::string steps;
+};
+
+inline void apply(testing::MissionHarness& h, const std::vector<Scripted>& scripts) {
+  for (const Scripted& s : scripts) {
+    if (s.path.empty()) {
+      h.script(s.type, s.steps);
+    } else {
+      h.script_path(s.type, s.path, s.steps);
+    }
+  }
+}
+
+// An expected outcome written like a script step: "SUCCESS", "FAILURE", or
+// "FAILURE code" (the code is checked only when it is written).
+struct Outcome {
+  Status status = Status::kIdle;
+  std::string code;
+};
+
+inline Outcome parse_outcome(const std::string& text) {
+  const std::size_t space = text.find(' ');
+  const std::string word = text.substr(0, space);
+  if (word != "SUCCESS" && word != "FAILURE")
+    throw std::invalid_argument("outcome '" + text + "' (expected SUCCESS or FAILURE [code])");
+  return {word == "SUCCESS" ? Status::kSuccess : Status::kFailure,
+          space == std::string::npos ? "" : text.substr(space + 1)};
 }
 
 }  // namespace dock6d::exec::test

@@ -24,69 +24,48 @@ namespace dock6d::cli {
 namespace {
 
 struct RunArgs {
-  std::string mission;
-  std::string out;
-  std::uint64_t seed = 0;
-  bool seed_given = false;
-  std::uint64_t build_seed = 0;
-  bool build_seed_given = false;
-  // Robot missions (app/mission_run.hpp):
-  std::string world, scenario, faults, noise;
-  bool video = false;
-  // The hardware backend (app/hardware_run.hpp):
-  std::string robot = "sim", bus, camera, hardware, calibration, servo_bus;
+  tools::MissionRunOptions sim;        // robot missions in the ODE world (app/mission_run.hpp)
+  tools::HardwareRunOptions hardware;  // --robot hardware (app/hardware_run.hpp)
+  std::string robot = "sim";
+  std::uint64_t seed = 0;        // the executive-only run's summary seed; sim.seed when given
+  std::uint64_t build_seed = 0;  // sim.build_seed when given
 };
 
 int run_mission(const RunArgs& a) {
   namespace fs = std::filesystem;
   // A run without --out would leave nothing to read (and no video): refused.
-  if (a.out.empty()) {
+  if (a.sim.out.empty()) {
     std::cerr << "dock6d run: --out DIR is required (the folder for summary.json, trace.jsonl, "
                  "counts.jsonl, tree.txt, telemetry.csv and, with --video, video.mp4)\n";
     return kExitBadInput;
   }
   if (a.robot == "hardware") {
-    if (a.bus.empty()) {
+    if (a.hardware.bus.empty()) {
       std::cerr
           << "dock6d run: --robot hardware needs --bus tcp://HOST:PORT|serial:DEVICE[@BAUD]\n";
       return kExitBadInput;
     }
-    tools::HardwareRunOptions o;
-    o.mission = a.mission;
-    o.out = a.out;
-    o.world = a.world;
-    o.bus = a.bus;
-    o.camera = a.camera;
-    o.servo_bus = a.servo_bus;
-    o.hardware = a.hardware;
-    o.calibration = a.calibration;
+    tools::HardwareRunOptions o = a.hardware;
+    o.mission = a.sim.mission;
+    o.world = a.sim.world;
+    o.out = a.sim.out;
     return tools::run_hardware_mission(o);
   }
   // A mission with skill nodes runs in the robot world.
-  if (tools::mission_uses_robot(a.mission) || !a.world.empty() || !a.scenario.empty()) {
-    tools::MissionRunOptions o;
-    o.mission = a.mission;
-    o.out = a.out;
-    o.world = a.world;
-    o.scenario = a.scenario;
-    o.faults = a.faults;
-    o.noise = a.noise;
-    o.video = a.video;
-    if (a.seed_given) o.seed = a.seed;
-    if (a.build_seed_given) o.build_seed = a.build_seed;
-    return tools::run_robot_mission(o);
+  if (tools::mission_uses_robot(a.sim.mission) || !a.sim.world.empty() || !a.sim.scenario.empty()) {
+    return tools::run_robot_mission(a.sim);
   }
   const auto wall_start = std::chrono::steady_clock::now();
   tools::RunSummary summary;
-  summary.mission = a.mission;
-  summary.mission_file = a.mission;
+  summary.mission = a.sim.mission;
+  summary.mission_file = a.sim.mission;
   tools::stamp_build(summary);
   summary.seed = a.seed;
-  if (!a.out.empty()) {
+  if (!a.sim.out.empty()) {
     std::error_code ec;
-    fs::create_directories(a.out, ec);
+    fs::create_directories(a.sim.out, ec);
     if (ec) {
-      std::cerr << "dock6d run: cannot create --out " << a.out << ": " << ec.message() << "\n";
+      std::cerr << "dock6d run: cannot create --out " << a.sim.out << ": " << ec.message() << "\n";
       return kExitBadInput;
     }
   }
@@ -95,12 +74,12 @@ int run_mission(const RunArgs& a) {
   };
   const auto write_summary = [&] {
     summary.wall_time_s = wall_s();
-    if (!a.out.empty())
-      tools::write_summary_json((fs::path(a.out) / "summary.json").string(), summary);
+    if (!a.sim.out.empty())
+      tools::write_summary_json((fs::path(a.sim.out) / "summary.json").string(), summary);
   };
 
   const exec::Registry registry = make_mission_registry();
-  exec::LoadResult loaded = exec::load_mission_file(a.mission, registry);
+  exec::LoadResult loaded = exec::load_mission_file(a.sim.mission, registry);
   if (!loaded.ok()) {
     std::cerr << loaded.report();
     summary.status = "error";
@@ -113,10 +92,10 @@ int run_mission(const RunArgs& a) {
   summary.mission = tree.mission();
   summary.tree_hash = tools::tree_hash(tree.root());
   std::unique_ptr<exec::JsonlTraceFile> trace;
-  if (!a.out.empty()) {
-    trace = std::make_unique<exec::JsonlTraceFile>((fs::path(a.out) / "trace.jsonl").string());
+  if (!a.sim.out.empty()) {
+    trace = std::make_unique<exec::JsonlTraceFile>((fs::path(a.sim.out) / "trace.jsonl").string());
     if (!trace->is_open()) {
-      std::cerr << "dock6d run: cannot write " << a.out << "/trace.jsonl\n";
+      std::cerr << "dock6d run: cannot write " << a.sim.out << "/trace.jsonl\n";
       return kExitBadInput;
     }
     tree.context().add_sink(trace.get());
@@ -140,9 +119,10 @@ int run_mission(const RunArgs& a) {
     summary.failure_reason = result.reason.code;
     summary.failure_message = result.reason.message;
   }
-  if (!a.out.empty()) {
-    std::ofstream((fs::path(a.out) / "tree.txt").string()) << exec::render_ascii(tree.root());
-    std::ofstream((fs::path(a.out) / "counts.jsonl").string()) << exec::counts_jsonl(tree.root());
+  if (!a.sim.out.empty()) {
+    std::ofstream((fs::path(a.sim.out) / "tree.txt").string()) << exec::render_ascii(tree.root());
+    std::ofstream((fs::path(a.sim.out) / "counts.jsonl").string())
+        << exec::counts_jsonl(tree.root());
   }
   write_summary();
   if (result.status == exec::Status::kSuccess) {
@@ -159,39 +139,40 @@ int run_mission(const RunArgs& a) {
 const Command run_cmd{
     "run", "Run a mission (simulated clock) and write its results", [](CLI::App& sub) {
       auto a = std::make_shared<RunArgs>();
-      sub.add_option("mission", a->mission, "mission file")->required();
-      sub.add_option("--out", a->out,
+      sub.add_option("mission", a->sim.mission, "mission file")->required();
+      sub.add_option("--out", a->sim.out,
                      "folder for summary.json, trace.jsonl, counts.jsonl, tree.txt, "
                      "telemetry.csv (required)");
       auto* seed = sub.add_option("--seed", a->seed, "random seed (overrides the scenario's)")
                        ->check(seed_validator());
-      sub.add_option("--world", a->world,
+      sub.add_option("--world", a->sim.world,
                      "world file (default: " + tools::data_dir() + "/worlds/default.yaml)");
       sub.add_option(
-          "--scenario", a->scenario,
+          "--scenario", a->sim.scenario,
           "S.yaml[#NAME] (default: " + tools::data_dir() + "/scenarios/table1.yaml#C-1 near)");
-      sub.add_option("--faults", a->faults, "fault file (missions/faults/)");
-      sub.add_option("--noise", a->noise,
+      sub.add_option("--faults", a->sim.faults, "fault file (missions/faults/)");
+      sub.add_option("--noise", a->sim.noise,
                      "noise profile overriding the scenario's (e.g. hardware_like)");
-      sub.add_flag("--video", a->video, "write video.mp4 into --out");
+      sub.add_flag("--video", a->sim.video, "write video.mp4 into --out");
       sub.add_option("--robot", a->robot, "sim (the ODE world) or hardware")
           ->check(CLI::IsMember({"sim", "hardware"}));
-      sub.add_option("--bus", a->bus, "hardware: tcp://HOST:PORT or serial:DEVICE[@BAUD]");
-      sub.add_option("--servo-bus", a->servo_bus,
+      sub.add_option("--bus", a->hardware.bus, "hardware: tcp://HOST:PORT or serial:DEVICE[@BAUD]");
+      sub.add_option("--servo-bus", a->hardware.servo_bus,
                      "hardware: the Dynamixel bus (tcp://HOST:PORT or serial:DEVICE[@BAUD]) when "
                      "the hardware file maps joints to servos");
-      sub.add_option("--camera", a->camera, "hardware: the camera's URL, file or device index");
-      sub.add_option("--hardware", a->hardware,
+      sub.add_option("--camera", a->hardware.camera,
+                     "hardware: the camera's URL, file or device index");
+      sub.add_option("--hardware", a->hardware.hardware,
                      "hardware file (default: <mission folder>/hardware/emulated.yaml)");
-      sub.add_option("--calibration", a->calibration,
+      sub.add_option("--calibration", a->hardware.calibration,
                      "hardware: a file whose camera: section overrides the nominal intrinsics");
       auto* build_seed =
           sub.add_option("--build-seed", a->build_seed,
                          "sim: draws the robot's build errors (overrides the world file's)")
               ->check(seed_validator());
       return [a, seed, build_seed] {
-        a->seed_given = seed->count() > 0;
-        a->build_seed_given = build_seed->count() > 0;
+        if (seed->count() > 0) a->sim.seed = a->seed;
+        if (build_seed->count() > 0) a->sim.build_seed = a->build_seed;
         return run_mission(*a);
       };
     }};

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
+#include <iterator>
 #include <limits>
 
 #include "world/hardware/crc.hpp"
@@ -97,11 +99,9 @@ struct Encoder {
     w.u8(m.minor);
     w.u8(m.accepted ? 1 : 0);
   }
-  void operator()(const Heartbeat& m) {
-    w.u32(m.token);
-    w.u32(m.sender_time_ms);
-  }
-  void operator()(const HeartbeatReply& m) {
+  template <typename M>  // a heartbeat and its echo share one layout
+  requires std::same_as<M, Heartbeat> || std::same_as<M, HeartbeatReply>
+  void operator()(const M& m) {
     w.u32(m.token);
     w.u32(m.sender_time_ms);
   }
@@ -176,6 +176,12 @@ Decoded decode_as(std::span<const std::uint8_t> payload, Parse parse) {
 
 constexpr PayloadError kOk = PayloadError::kNone;
 
+// A heartbeat and its echo share one layout.
+constexpr auto read_heartbeat = [](Reader& r, auto& m) {
+  r.u32(m.token) && r.u32(m.sender_time_ms);
+  return kOk;
+};
+
 Decoded decode(MessageType type, std::span<const std::uint8_t> p) {
   switch (type) {
     case MessageType::kHello:
@@ -189,15 +195,9 @@ Decoded decode(MessageType type, std::span<const std::uint8_t> p) {
         return kOk;
       });
     case MessageType::kHeartbeat:
-      return decode_as<Heartbeat>(p, [](Reader& r, Heartbeat& m) {
-        r.u32(m.token) && r.u32(m.sender_time_ms);
-        return kOk;
-      });
+      return decode_as<Heartbeat>(p, read_heartbeat);
     case MessageType::kHeartbeatReply:
-      return decode_as<HeartbeatReply>(p, [](Reader& r, HeartbeatReply& m) {
-        r.u32(m.token) && r.u32(m.sender_time_ms);
-        return kOk;
-      });
+      return decode_as<HeartbeatReply>(p, read_heartbeat);
     case MessageType::kJointTargets:
       return decode_as<JointTargets>(p, [](Reader& r, JointTargets& m) {
         std::uint8_t n = 0;
@@ -278,68 +278,37 @@ Decoded decode(MessageType type, std::span<const std::uint8_t> p) {
   return fail(PayloadError::kUnknownType, "unknown message type");
 }
 
-bool known_type(std::uint8_t t) {
-  switch (static_cast<MessageType>(t)) {
-    case MessageType::kHello:
-    case MessageType::kHelloReply:
-    case MessageType::kHeartbeat:
-    case MessageType::kHeartbeatReply:
-    case MessageType::kJointTargets:
-    case MessageType::kWheelSpeed:
-    case MessageType::kLatch:
-    case MessageType::kAggregate:
-    case MessageType::kDiscover:
-    case MessageType::kModuleState:
-    case MessageType::kWheelState:
-    case MessageType::kLatchResult:
-    case MessageType::kTopology:
-      return true;
-  }
-  return false;
+// Every message type and its name, in the order of the Message variant's
+// alternatives (type_of indexes them by the variant's index).
+constexpr MessageType kTypes[] = {
+    MessageType::kHello,          MessageType::kHelloReply,   MessageType::kHeartbeat,
+    MessageType::kHeartbeatReply, MessageType::kJointTargets, MessageType::kWheelSpeed,
+    MessageType::kLatch,          MessageType::kAggregate,    MessageType::kDiscover,
+    MessageType::kModuleState,    MessageType::kWheelState,   MessageType::kLatchResult,
+    MessageType::kTopology};
+constexpr const char* kTypeNames[] = {
+    "hello",       "hello_reply",  "heartbeat", "heartbeat_reply", "joint_targets",
+    "wheel_speed", "latch",        "aggregate", "discover",        "module_state",
+    "wheel_state", "latch_result", "topology"};
+static_assert(std::size(kTypes) == std::variant_size_v<Message>);
+static_assert(std::size(kTypeNames) == std::size(kTypes));
+
+// The type's place in kTypes, or -1 for a byte that is no type.
+int type_index(MessageType t) {
+  for (std::size_t i = 0; i < std::size(kTypes); ++i)
+    if (kTypes[i] == t) return static_cast<int>(i);
+  return -1;
 }
+
+bool known_type(std::uint8_t t) { return type_index(static_cast<MessageType>(t)) >= 0; }
 
 }  // namespace
 
-MessageType type_of(const Message& m) {
-  constexpr MessageType kTypes[] = {
-      MessageType::kHello,          MessageType::kHelloReply,   MessageType::kHeartbeat,
-      MessageType::kHeartbeatReply, MessageType::kJointTargets, MessageType::kWheelSpeed,
-      MessageType::kLatch,          MessageType::kAggregate,    MessageType::kDiscover,
-      MessageType::kModuleState,    MessageType::kWheelState,   MessageType::kLatchResult,
-      MessageType::kTopology};
-  return kTypes[m.index()];
-}
+MessageType type_of(const Message& m) { return kTypes[m.index()]; }
 
 const char* type_name(MessageType t) {
-  switch (t) {
-    case MessageType::kHello:
-      return "hello";
-    case MessageType::kHelloReply:
-      return "hello_reply";
-    case MessageType::kHeartbeat:
-      return "heartbeat";
-    case MessageType::kHeartbeatReply:
-      return "heartbeat_reply";
-    case MessageType::kJointTargets:
-      return "joint_targets";
-    case MessageType::kWheelSpeed:
-      return "wheel_speed";
-    case MessageType::kLatch:
-      return "latch";
-    case MessageType::kAggregate:
-      return "aggregate";
-    case MessageType::kDiscover:
-      return "discover";
-    case MessageType::kModuleState:
-      return "module_state";
-    case MessageType::kWheelState:
-      return "wheel_state";
-    case MessageType::kLatchResult:
-      return "latch_result";
-    case MessageType::kTopology:
-      return "topology";
-  }
-  return "unknown";
+  const int i = type_index(t);
+  return i < 0 ? "unknown" : kTypeNames[i];
 }
 
 std::vector<std::uint8_t> encode_payload(const Message& m) {

@@ -8,137 +8,73 @@
 namespace dock6d::exec::test {
 namespace {
 
-TEST(ConformanceDecorators, InverterPassesRunningAndSwapsTheOutcome) {
-  auto h = make_harness();
-  h->script("act", "RUNNING, SUCCESS");
-  const Ticks t = run_ticks(*h, "  inverter: {child: {act: {}}}\n");
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "inverted");
-  EXPECT_EQ(t.ticks, (Lines{"inverter:R act:R", "inverter:F act:S"}));
-}
-
-TEST(ConformanceDecorators, RetryRerunsAFailedChildFromTheNextTick) {
-  auto h = make_harness();
-  h->script("act", "FAILURE x2, SUCCESS");
-  const Ticks t = run_ticks(*h, "  retry: {attempts: 3, child: {act: {}}}\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"retry:R act:F", "retry:R act:F", "retry:S act:S"}));
-}
-
-TEST(ConformanceDecorators, RepeatStopsAtTheFirstFailure) {
-  auto h = make_harness();
-  h->script("act", "SUCCESS x1, FAILURE dock_miss");
-  const Ticks t = run_ticks(*h, "  repeat: {times: 3, child: {act: {}}}\n");
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "dock_miss");
-  EXPECT_EQ(t.ticks, (Lines{"repeat:R act:S", "repeat:F act:F"}));
-}
-
-TEST(ConformanceDecorators, TimeoutHaltsTheChild) {
-  auto h = make_harness();
-  h->script("act", "RUNNING");
-  const Ticks t = run_ticks(*h, "  timeout: {timeout_s: 0.2, child: {act: {}}}\n");
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "timeout");
-  EXPECT_EQ(t.ticks, (Lines{"timeout:R act:R", "timeout:R act:R", "timeout:F act:halt"}));
-}
-
-TEST(ConformanceDecorators, DelayWaitsThenTicksTheChildInTheSameTick) {
-  auto h = make_harness();
-  h->script("act", "RUNNING, SUCCESS");
-  const Ticks t = run_ticks(*h, "  delay: {delay_s: 0.2, child: {act: {}}}\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"delay:R", "delay:R", "delay:R act:R", "delay:S act:S"}));
-}
-
-TEST(ConformanceDecorators, DelayHaltedWhileWaitingNeverStartsTheChild) {
-  auto h = make_harness();
-  h->script("act", "SUCCESS");
-  const Ticks t = run_ticks(
-      *h, "  timeout: {timeout_s: 0.1, child: {delay: {delay_s: 1, child: {act: {}}}}}\n");
-  EXPECT_EQ(t.ticks, (Lines{"timeout:R delay:R", "timeout:F delay:halt"}));
-  EXPECT_EQ(h->stats("act").ticks, 0);
-}
-
-TEST(ConformanceDecorators, RunOnceThenSkips) {
-  auto h = make_harness();
-  h->script("act", "RUNNING, SUCCESS");
-  const Ticks t = run_ticks(*h, "  repeat: {times: 3, child: {run_once: {child: {act: {}}}}}\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"repeat:R run_once:R act:R", "repeat:R run_once:S act:S",
-                            "repeat:R run_once:S", "repeat:S run_once:S"}));
-  EXPECT_EQ(h->stats("act").ticks, 2);
-}
-
-TEST(ConformanceDecorators, RunOnceWithoutSkipRepeatsTheFirstOutcome) {
-  auto h = make_harness();
-  h->script("act", "FAILURE dock_miss, SUCCESS");
-  const Ticks t = run_ticks(
-      *h, "  retry: {attempts: 3, child: {run_once: {then_skip: false, child: {act: {}}}}}\n");
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "dock_miss");
-  EXPECT_EQ(t.ticks,
-            (Lines{"retry:R run_once:F act:F", "retry:R run_once:F", "retry:F run_once:F"}));
-}
-
-TEST(ConformanceDecorators, RunOnceSkipsEvenAfterAFailure) {
-  auto h = make_harness();
-  h->script("act", "FAILURE dock_miss");
-  const Ticks t = run_ticks(*h, "  retry: {attempts: 3, child: {run_once: {child: {act: {}}}}}\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"retry:R run_once:F act:F", "retry:S run_once:S"}));
-}
-
-TEST(ConformanceDecorators, KeepRunningUntilFailureRerunsAfterEachSuccess) {
-  auto h = make_harness();
-  h->script("act", "RUNNING, SUCCESS x2, FAILURE target_lost");
-  const Ticks t = run_ticks(*h, "  keep_running_until_failure: {child: {act: {}}}\n");
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "target_lost");
-  EXPECT_EQ(t.ticks,
-            (Lines{"keep_running_until_failure:R act:R", "keep_running_until_failure:R act:S",
-                   "keep_running_until_failure:R act:S", "keep_running_until_failure:F act:F"}));
-}
-
 // Pre-conditions are read when a node would start; the node is not ticked.
-const char* kGuarded = R"(  sequence:
-    - act: {name: guarded, success_if: "{done}", failure_if: "{forbidden}"}
-    - cond: {}
-)";
-
 std::string guarded(bool done, bool forbidden) {
   return std::string("  sequence:\n    - set: {key: done, value: ") + (done ? "true" : "false") +
-         "}\n    - set: {key: forbidden, value: " + (forbidden ? "true" : "false") + "}\n" +
-         std::string(kGuarded).substr(std::string("  sequence:\n").size());
+         "}\n    - set: {key: forbidden, value: " + (forbidden ? "true" : "false") +
+         "}\n    - act: {name: guarded, success_if: \"{done}\", failure_if: \"{forbidden}\"}\n"
+         "    - cond: {}\n";
 }
 
-TEST(ConformancePreconditions, SuccessIfSkipsTheNodeAsSucceeded) {
-  auto h = make_harness();
-  h->script("act", "FAILURE");  // what it would do if it were ticked
-  const Ticks t = run_ticks(*h, guarded(true, false));
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"sequence:S set[0]:S set[1]:S guarded[2]:S cond[3]:S"}));
-  EXPECT_EQ(h->stats("act").ticks, 0);  // decided by the guard, not ticked
-}
+const TickCase kCases[] = {
+    TickCase("InverterPassesRunningAndSwapsTheOutcome", "  inverter: {child: {act: {}}}\n",
+             {{"act", "", "RUNNING, SUCCESS"}}, "FAILURE inverted",
+             {"inverter:R act:R", "inverter:F act:S"}),
+    TickCase("RetryRerunsAFailedChildFromTheNextTick", "  retry: {attempts: 3, child: {act: {}}}\n",
+             {{"act", "", "FAILURE x2, SUCCESS"}}, "SUCCESS",
+             {"retry:R act:F", "retry:R act:F", "retry:S act:S"}),
+    TickCase("RepeatStopsAtTheFirstFailure", "  repeat: {times: 3, child: {act: {}}}\n",
+             {{"act", "", "SUCCESS x1, FAILURE dock_miss"}}, "FAILURE dock_miss",
+             {"repeat:R act:S", "repeat:F act:F"}),
+    TickCase("TimeoutHaltsTheChild", "  timeout: {timeout_s: 0.2, child: {act: {}}}\n",
+             {{"act", "", "RUNNING"}}, "FAILURE timeout",
+             {"timeout:R act:R", "timeout:R act:R", "timeout:F act:halt"}),
+    TickCase("DelayWaitsThenTicksTheChildInTheSameTick",
+             "  delay: {delay_s: 0.2, child: {act: {}}}\n", {{"act", "", "RUNNING, SUCCESS"}},
+             "SUCCESS", {"delay:R", "delay:R", "delay:R act:R", "delay:S act:S"}),
+    TickCase("DelayHaltedWhileWaitingNeverStartsTheChild",
+             "  timeout: {timeout_s: 0.1, child: {delay: {delay_s: 1, child: {act: {}}}}}\n",
+             {{"act", "", "SUCCESS"}}, "FAILURE", {"timeout:R delay:R", "timeout:F delay:halt"},
+             {{"act", 0}}),
+    TickCase("RunOnceThenSkips", "  repeat: {times: 3, child: {run_once: {child: {act: {}}}}}\n",
+             {{"act", "", "RUNNING, SUCCESS"}}, "SUCCESS",
+             {"repeat:R run_once:R act:R", "repeat:R run_once:S act:S", "repeat:R run_once:S",
+              "repeat:S run_once:S"},
+             {{"act", 2}}),
+    TickCase("RunOnceWithoutSkipRepeatsTheFirstOutcome",
+             "  retry: {attempts: 3, child: {run_once: {then_skip: false, child: {act: {}}}}}\n",
+             {{"act", "", "FAILURE dock_miss, SUCCESS"}}, "FAILURE dock_miss",
+             {"retry:R run_once:F act:F", "retry:R run_once:F", "retry:F run_once:F"}),
+    TickCase("RunOnceSkipsEvenAfterAFailure",
+             "  retry: {attempts: 3, child: {run_once: {child: {act: {}}}}}\n",
+             {{"act", "", "FAILURE dock_miss"}}, "SUCCESS",
+             {"retry:R run_once:F act:F", "retry:S run_once:S"}),
+    TickCase("KeepRunningUntilFailureRerunsAfterEachSuccess",
+             "  keep_running_until_failure: {child: {act: {}}}\n",
+             {{"act", "", "RUNNING, SUCCESS x2, FAILURE target_lost"}}, "FAILURE target_lost",
+             {"keep_running_until_failure:R act:R", "keep_running_until_failure:R act:S",
+              "keep_running_until_failure:R act:S", "keep_running_until_failure:F act:F"}),
+    // act would fail if it were ticked: the guard decides, it is not ticked
+    TickCase("PreconditionSuccessIfSkipsTheNodeAsSucceeded", guarded(true, false),
+             {{"act", "", "FAILURE"}}, "SUCCESS",
+             {"sequence:S set[0]:S set[1]:S guarded[2]:S cond[3]:S"}, {{"act", 0}}),
+    TickCase("PreconditionFailureIfFailsTheNodeAndWinsOverSuccessIf", guarded(true, true),
+             {{"act", "", "SUCCESS"}}, "FAILURE precondition_failed",
+             {"sequence:F set[0]:S set[1]:S guarded[2]:F"}, {{"act", 0}}, "/sequence/guarded[2]"),
+    TickCase("PreconditionFalseGuardsTickTheNode", guarded(false, false), {{"act", "", "SUCCESS"}},
+             "SUCCESS", {}, {{"act", 1}}),
+};
 
-TEST(ConformancePreconditions, FailureIfFailsTheNodeAndWinsOverSuccessIf) {
+class ConformanceDecoratorTicks : public TickCases {};
+TEST_P(ConformanceDecoratorTicks, Ticks) { expect_ticks(GetParam()); }
+INSTANTIATE_TEST_SUITE_P(, ConformanceDecoratorTicks, ::testing::ValuesIn(kCases), case_name);
+
+// The guard's message names the entry that stopped the node.
+TEST(ConformancePreconditions, FailureIfSaysWhichEntryStoppedTheNode) {
   auto h = make_harness();
   h->script("act", "SUCCESS");
-  const Ticks t = run_ticks(*h, guarded(true, true));
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "precondition_failed");
-  EXPECT_EQ(t.reason.message, "failure_if {forbidden} is true, not started");
-  EXPECT_EQ(t.reason.node, "/sequence/guarded[2]");
-  EXPECT_EQ(t.ticks, (Lines{"sequence:F set[0]:S set[1]:S guarded[2]:F"}));
-  EXPECT_EQ(h->stats("act").ticks, 0);
-}
-
-TEST(ConformancePreconditions, FalseGuardsTickTheNode) {
-  auto h = make_harness();
-  h->script("act", "SUCCESS");
-  const Ticks t = run_ticks(*h, guarded(false, false));
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(h->stats("act").ticks, 1);
+  EXPECT_EQ(run_ticks(*h, guarded(true, true)).reason.message,
+            "failure_if {forbidden} is true, not started");
 }
 
 TEST(ConformancePreconditions, AnEntryWithNoValueYetIsFalse) {

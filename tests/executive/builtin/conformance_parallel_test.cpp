@@ -13,75 +13,71 @@ namespace {
 const char* kFirstOutcomeDecides =
     "  parallel: {success_threshold: 1, failure_threshold: 1, children: [act: {}, act: {}]}\n";
 
-TEST(ConformanceParallel, AFailingMonitorBeforeASuccessFailsIt) {
-  auto h = make_harness();
-  h->script_path("act", "/parallel/act[0]", "FAILURE target_lost");
-  const Ticks t = run_ticks(*h, kFirstOutcomeDecides);
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "target_lost");
-  EXPECT_EQ(t.ticks, (Lines{"parallel:F act[0]:F"}));
-}
+const TickCase kCases[] = {
+    TickCase("AFailingMonitorBeforeASuccessFailsIt", kFirstOutcomeDecides,
+             {{"act", "/parallel/act[0]", "FAILURE target_lost"}}, "FAILURE target_lost",
+             {"parallel:F act[0]:F"}),
+    TickCase("ASuccessBeforeAFailureSucceedsAndTheLaterChildIsNotTicked", kFirstOutcomeDecides,
+             {{"act", "/parallel/act[1]", "FAILURE target_lost"}}, "SUCCESS",
+             {"parallel:S act[0]:S"}),
+    TickCase(
+        "ADecidedOutcomeStartsNoLaterChild",
+        "  parallel: {success_threshold: 1, children: [act: {}, act: {}, act: {}]}\n",
+        {{"act", "/parallel/act[0]", "RUNNING, SUCCESS"},
+         {"act", "/parallel/act[1]", "RUNNING"},
+         {"act", "/parallel/act[2]", "RUNNING"}},
+        "SUCCESS",
+        {"parallel:R act[0]:R act[1]:R act[2]:R", "parallel:S act[0]:S act[1]:halt act[2]:halt"},
+        {{"/parallel/act[1]", 1}}),
+    TickCase("FinishedChildrenAreNotTickedAgain", "  parallel: [act: {}, act: {}]\n",
+             {{"act", "/parallel/act[1]", "RUNNING, SUCCESS"}}, "SUCCESS",
+             {"parallel:R act[0]:S act[1]:R", "parallel:S act[1]:S"}),
+    TickCase(
+        "FailsAsSoonAsSuccessIsImpossible",
+        "  parallel: {success_threshold: -1, failure_threshold: -1, children: [act: {}, act: {}, "
+        "act: {}]}\n",
+        {{"act", "/parallel/act[0]", "RUNNING"},
+         {"act", "/parallel/act[1]", "RUNNING, FAILURE dock_miss"},
+         {"act", "/parallel/act[2]", "RUNNING"}},
+        "FAILURE dock_miss",
+        {"parallel:R act[0]:R act[1]:R act[2]:R", "parallel:F act[0]:R+halt act[1]:F act[2]:halt"}),
+    // -k means all but k-1: with 3 children, -2 is 2.
+    TickCase("ANegativeThresholdIsAllButKMinusOne",
+             "  parallel: {success_threshold: -2, children: [act: {}, act: {}, act: {}]}\n",
+             {{"act", "/parallel/act[1]", "RUNNING"}}, "SUCCESS",
+             {"parallel:S act[0]:S act[1]:R+halt act[2]:S"}),
+    TickCase(
+        "ANegativeFailureThresholdIsAllButKMinusOne",
+        "  parallel: {success_threshold: 1, failure_threshold: -2, children: [act: {}, act: {}, "
+        "act: {}]}\n",
+        {{"act", "/parallel/act[0]", "FAILURE"},
+         {"act", "/parallel/act[1]", "RUNNING"},
+         {"act", "/parallel/act[2]", "FAILURE"}},
+        "FAILURE", {"parallel:F act[0]:F act[1]:R+halt act[2]:F"}),
+    TickCase("AllWaitsForEveryChildThenFailsOverTheBudget",
+             "  parallel_all: [act: {}, act: {}, act: {}]\n",
+             {{"act", "/parallel_all/act[0]", "RUNNING, SUCCESS"},
+              {"act", "/parallel_all/act[1]", "FAILURE target_lost"},
+              {"act", "/parallel_all/act[2]", "RUNNING x2, FAILURE dock_miss"}},
+             "FAILURE target_lost",
+             {"parallel_all:R act[0]:R act[1]:F act[2]:R", "parallel_all:R act[0]:S act[2]:R",
+              "parallel_all:F act[2]:F"}),
+    // the first failed child in order
+    TickCase("AllSucceedsWithinTheFailureBudget",
+             "  parallel_all: {failures_allowed: 1, children: [act: {}, act: {}, act: {}]}\n",
+             {{"act", "/parallel_all/act[1]", "FAILURE target_lost"},
+              {"act", "/parallel_all/act[2]", "RUNNING, SUCCESS"}},
+             "SUCCESS", {"parallel_all:R act[0]:S act[1]:F act[2]:R", "parallel_all:S act[2]:S"}),
+    TickCase("AllHaltingItHaltsTheRunningChildren",
+             "  timeout: {timeout_s: 0.1, child: {parallel_all: [act: {}, cond: {}, act: {}]}}\n",
+             {{"act", "", "RUNNING"}}, "FAILURE timeout",
+             {"timeout:R parallel_all:R act[0]:R cond[1]:S act[2]:R",
+              "timeout:F parallel_all:halt act[0]:halt act[2]:halt"}),
+};
 
-TEST(ConformanceParallel, ASuccessBeforeAFailureSucceedsAndTheLaterChildIsNotTicked) {
-  auto h = make_harness();
-  h->script_path("act", "/parallel/act[1]", "FAILURE target_lost");
-  const Ticks t = run_ticks(*h, kFirstOutcomeDecides);
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"parallel:S act[0]:S"}));
-}
-
-TEST(ConformanceParallel, ADecidedOutcomeStartsNoLaterChild) {
-  auto h = make_harness();
-  h->script_path("act", "/parallel/act[0]", "RUNNING, SUCCESS");
-  h->script_path("act", "/parallel/act[1]", "RUNNING");
-  h->script_path("act", "/parallel/act[2]", "RUNNING");
-  const Ticks t =
-      run_ticks(*h, "  parallel: {success_threshold: 1, children: [act: {}, act: {}, act: {}]}\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"parallel:R act[0]:R act[1]:R act[2]:R",
-                            "parallel:S act[0]:S act[1]:halt act[2]:halt"}));
-  EXPECT_EQ(h->stats("/parallel/act[1]").ticks, 1);
-}
-
-TEST(ConformanceParallel, FinishedChildrenAreNotTickedAgain) {
-  auto h = make_harness();
-  h->script_path("act", "/parallel/act[1]", "RUNNING, SUCCESS");
-  const Ticks t = run_ticks(*h, "  parallel: [act: {}, act: {}]\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"parallel:R act[0]:S act[1]:R", "parallel:S act[1]:S"}));
-}
-
-TEST(ConformanceParallel, FailsAsSoonAsSuccessIsImpossible) {
-  auto h = make_harness();
-  h->script_path("act", "/parallel/act[0]", "RUNNING");
-  h->script_path("act", "/parallel/act[1]", "RUNNING, FAILURE dock_miss");
-  h->script_path("act", "/parallel/act[2]", "RUNNING");
-  const Ticks t = run_ticks(
-      *h,
-      "  parallel: {success_threshold: -1, failure_threshold: -1, children: [act: {}, act: {}, "
-      "act: {}]}\n");
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "dock_miss");
-  EXPECT_EQ(t.ticks, (Lines{"parallel:R act[0]:R act[1]:R act[2]:R",
-                            "parallel:F act[0]:R+halt act[1]:F act[2]:halt"}));
-}
-
-// -k means all but k-1: with 3 children, -2 is 2.
-TEST(ConformanceParallel, ANegativeThresholdIsAllButKMinusOne) {
-  auto h = make_harness();
-  h->script_path("act", "/parallel/act[1]", "RUNNING");
-  const Ticks t =
-      run_ticks(*h, "  parallel: {success_threshold: -2, children: [act: {}, act: {}, act: {}]}\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"parallel:S act[0]:S act[1]:R+halt act[2]:S"}));
-  h->script_path("act", "/parallel/act[0]", "FAILURE");
-  h->script_path("act", "/parallel/act[2]", "FAILURE");
-  const Ticks f = run_ticks(*h,
-                            "  parallel: {success_threshold: 1, failure_threshold: -2, children: "
-                            "[act: {}, act: {}, act: {}]}\n");
-  EXPECT_EQ(f.status, Status::kFailure);
-  EXPECT_EQ(f.ticks, (Lines{"parallel:F act[0]:F act[1]:R+halt act[2]:F"}));
-}
+class ConformanceParallelTicks : public TickCases {};
+TEST_P(ConformanceParallelTicks, Ticks) { expect_ticks(GetParam()); }
+INSTANTIATE_TEST_SUITE_P(, ConformanceParallelTicks, ::testing::ValuesIn(kCases), case_name);
 
 TEST(ConformanceParallel, AThresholdOutOfRangeSaysWhatToWrite) {
   auto h = make_harness();
@@ -90,40 +86,6 @@ TEST(ConformanceParallel, AThresholdOutOfRangeSaysWhatToWrite) {
             "(expected 1 to 2, the number of children, or -1 to -2: -1 for all, -k for all but "
             "k-1)\n");
   EXPECT_NE(load_errors(*h, "  parallel: {failure_threshold: 0, children: [act: {}]}\n"), "");
-}
-
-TEST(ConformanceParallelAll, WaitsForEveryChildThenFailsOverTheBudget) {
-  auto h = make_harness();
-  h->script_path("act", "/parallel_all/act[0]", "RUNNING, SUCCESS");
-  h->script_path("act", "/parallel_all/act[1]", "FAILURE target_lost");
-  h->script_path("act", "/parallel_all/act[2]", "RUNNING x2, FAILURE dock_miss");
-  const Ticks t = run_ticks(*h, "  parallel_all: [act: {}, act: {}, act: {}]\n");
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "target_lost");  // the first failed child in order
-  EXPECT_EQ(t.ticks, (Lines{"parallel_all:R act[0]:R act[1]:F act[2]:R",
-                            "parallel_all:R act[0]:S act[2]:R", "parallel_all:F act[2]:F"}));
-}
-
-TEST(ConformanceParallelAll, SucceedsWithinTheFailureBudget) {
-  auto h = make_harness();
-  h->script_path("act", "/parallel_all/act[1]", "FAILURE target_lost");
-  h->script_path("act", "/parallel_all/act[2]", "RUNNING, SUCCESS");
-  const Ticks t = run_ticks(
-      *h, "  parallel_all: {failures_allowed: 1, children: [act: {}, act: {}, act: {}]}\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks,
-            (Lines{"parallel_all:R act[0]:S act[1]:F act[2]:R", "parallel_all:S act[2]:S"}));
-}
-
-TEST(ConformanceParallelAll, HaltingItHaltsTheRunningChildren) {
-  auto h = make_harness();
-  h->script("act", "RUNNING");
-  const Ticks t = run_ticks(
-      *h, "  timeout: {timeout_s: 0.1, child: {parallel_all: [act: {}, cond: {}, act: {}]}}\n");
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "timeout");
-  EXPECT_EQ(t.ticks, (Lines{"timeout:R parallel_all:R act[0]:R cond[1]:S act[2]:R",
-                            "timeout:F parallel_all:halt act[0]:halt act[2]:halt"}));
 }
 
 }  // namespace

@@ -9,60 +9,41 @@
 namespace dock6d::exec::test {
 namespace {
 
-TEST(ConformanceReactive, SequenceRechecksItsConditionsEveryTick) {
-  auto h = make_harness();
-  h->script("act", "RUNNING x2, SUCCESS");
-  const Ticks t = run_ticks(*h, "  reactive_sequence: [cond: {}, cond: {}, act: {}]\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"reactive_sequence:R cond[0]:S cond[1]:S act[2]:R",
-                            "reactive_sequence:R cond[0]:S cond[1]:S act[2]:R",
-                            "reactive_sequence:S cond[0]:S cond[1]:S act[2]:S"}));
-}
+const TickCase kCases[] = {
+    TickCase("SequenceRechecksItsConditionsEveryTick",
+             "  reactive_sequence: [cond: {}, cond: {}, act: {}]\n",
+             {{"act", "", "RUNNING x2, SUCCESS"}}, "SUCCESS",
+             {"reactive_sequence:R cond[0]:S cond[1]:S act[2]:R",
+              "reactive_sequence:R cond[0]:S cond[1]:S act[2]:R",
+              "reactive_sequence:S cond[0]:S cond[1]:S act[2]:S"}),
+    TickCase("SequenceHaltsTheRunningChildWhenAConditionFails",
+             "  reactive_sequence: [cond: {}, cond: {}, act: {}]\n",
+             {{"cond", "/reactive_sequence/cond[1]", "SUCCESS, FAILURE target_lost"},
+              {"act", "", "RUNNING"}},
+             "FAILURE target_lost",
+             {"reactive_sequence:R cond[0]:S cond[1]:S act[2]:R",
+              "reactive_sequence:F cond[0]:S cond[1]:F act[2]:halt"}),
+    TickCase("FallbackHaltsTheRunningChildWhenAConditionSucceeds",
+             "  reactive_fallback: [cond: {}, act: {}]\n",
+             {{"cond", "", "FAILURE x2, SUCCESS"}, {"act", "", "RUNNING"}}, "SUCCESS",
+             {"reactive_fallback:R cond[0]:F act[1]:R", "reactive_fallback:R cond[0]:F act[1]:R",
+              "reactive_fallback:S cond[0]:S act[1]:halt"}),
+    TickCase("FallbackFailsWhenTheRunningChildFails", "  reactive_fallback: [cond: {}, act: {}]\n",
+             {{"cond", "", "FAILURE"}, {"act", "", "RUNNING, FAILURE dock_miss"}},
+             "FAILURE dock_miss",
+             {"reactive_fallback:R cond[0]:F act[1]:R", "reactive_fallback:F cond[0]:F act[1]:F"}),
+    // One asynchronous child between synchronous ones is fine: the ones
+    // after it run once it has succeeded.
+    TickCase("OneRunningChildAmongSynchronousOnes",
+             "  reactive_sequence: [cond: {}, act: {}, cond: {}, set: {key: x, value: 1}]\n",
+             {{"act", "", "RUNNING, SUCCESS"}}, "SUCCESS",
+             {"reactive_sequence:R cond[0]:S act[1]:R",
+              "reactive_sequence:S cond[0]:S act[1]:S cond[2]:S set[3]:S"}),
+};
 
-TEST(ConformanceReactive, SequenceHaltsTheRunningChildWhenAConditionFails) {
-  auto h = make_harness();
-  h->script_path("cond", "/reactive_sequence/cond[1]", "SUCCESS, FAILURE target_lost");
-  h->script("act", "RUNNING");
-  const Ticks t = run_ticks(*h, "  reactive_sequence: [cond: {}, cond: {}, act: {}]\n");
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "target_lost");
-  EXPECT_EQ(t.ticks, (Lines{"reactive_sequence:R cond[0]:S cond[1]:S act[2]:R",
-                            "reactive_sequence:F cond[0]:S cond[1]:F act[2]:halt"}));
-}
-
-TEST(ConformanceReactive, FallbackHaltsTheRunningChildWhenAConditionSucceeds) {
-  auto h = make_harness();
-  h->script("cond", "FAILURE x2, SUCCESS");
-  h->script("act", "RUNNING");
-  const Ticks t = run_ticks(*h, "  reactive_fallback: [cond: {}, act: {}]\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"reactive_fallback:R cond[0]:F act[1]:R",
-                            "reactive_fallback:R cond[0]:F act[1]:R",
-                            "reactive_fallback:S cond[0]:S act[1]:halt"}));
-}
-
-TEST(ConformanceReactive, FallbackFailsWhenTheRunningChildFails) {
-  auto h = make_harness();
-  h->script("cond", "FAILURE");
-  h->script("act", "RUNNING, FAILURE dock_miss");
-  const Ticks t = run_ticks(*h, "  reactive_fallback: [cond: {}, act: {}]\n");
-  EXPECT_EQ(t.status, Status::kFailure);
-  EXPECT_EQ(t.reason.code, "dock_miss");
-  EXPECT_EQ(t.ticks, (Lines{"reactive_fallback:R cond[0]:F act[1]:R",
-                            "reactive_fallback:F cond[0]:F act[1]:F"}));
-}
-
-// One asynchronous child between synchronous ones is fine: the ones after
-// it run once it has succeeded.
-TEST(ConformanceReactive, OneRunningChildAmongSynchronousOnes) {
-  auto h = make_harness();
-  h->script("act", "RUNNING, SUCCESS");
-  const Ticks t = run_ticks(
-      *h, "  reactive_sequence: [cond: {}, act: {}, cond: {}, set: {key: x, value: 1}]\n");
-  EXPECT_EQ(t.status, Status::kSuccess);
-  EXPECT_EQ(t.ticks, (Lines{"reactive_sequence:R cond[0]:S act[1]:R",
-                            "reactive_sequence:S cond[0]:S act[1]:S cond[2]:S set[3]:S"}));
-}
+class ConformanceReactiveTicks : public TickCases {};
+TEST_P(ConformanceReactiveTicks, Ticks) { expect_ticks(GetParam()); }
+INSTANTIATE_TEST_SUITE_P(, ConformanceReactiveTicks, ::testing::ValuesIn(kCases), case_name);
 
 TEST(ConformanceReactive, TwoChildrenThatCanRunAreRefusedAtLoadTime) {
   auto h = make_harness();

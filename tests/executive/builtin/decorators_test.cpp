@@ -5,40 +5,83 @@
 #include <filesystem>
 #include <fstream>
 
-#include "tests/executive/exec_test_nodes.hpp"
+#include "tests/executive/run_case.hpp"
 
 namespace dock6d::exec::test {
 namespace {
 
-TEST(Retry, ReRunsAfterFailureUntilSuccess) {
-  auto h = make_harness();
-  h->script("act", "FAILURE a, RUNNING, FAILURE b, SUCCESS");
-  const RunResult r = h->run_text(mission_text("  retry: {attempts: 3, child: {act: {}}}\n"));
-  EXPECT_EQ(r.status, Status::kSuccess);
-  EXPECT_EQ(h->stats("act").starts, 3);
-  EXPECT_EQ(r.ticks, 4);  // a failure is retried from the next tick
-}
+const char* kRecover = R"(  recover:
+    attempts: 2
+    child: {act: {name: dock}}
+    on:
+      target_lost: {act: {name: research}}
+      failure: {act: {name: back_off}}
+)";
 
-TEST(Retry, FailsWithTheLastReasonWhenAttemptsRunOut) {
-  auto h = make_harness();
-  h->script("act", "FAILURE a, FAILURE b, SUCCESS");
-  const RunResult r = h->run_text(mission_text("  retry: {attempts: 2, child: {act: {}}}\n"));
-  EXPECT_EQ(r.status, Status::kFailure);
-  EXPECT_EQ(r.reason.code, "b");
-  EXPECT_EQ(h->stats("act").ticks, 2);
-}
+const RunCase kCases[] = {
+    // a failure is retried from the next tick
+    RunCase("RetryReRunsAfterFailureUntilSuccess", "  retry: {attempts: 3, child: {act: {}}}\n",
+            {{"act", "", "FAILURE a, RUNNING, FAILURE b, SUCCESS"}}, "SUCCESS", 4,
+            {{"act", kStarts, 3}}),
+    RunCase("RetryFailsWithTheLastReasonWhenAttemptsRunOut",
+            "  retry: {attempts: 2, child: {act: {}}}\n",
+            {{"act", "", "FAILURE a, FAILURE b, SUCCESS"}}, "FAILURE b", 0, {{"act", kTicks, 2}}),
+    RunCase("RepeatRunsTheChildTimes", "  repeat: {times: 3, child: {act: {}}}\n",
+            {{"act", "", "RUNNING, SUCCESS"}}, "SUCCESS", 0, {{"act", kStarts, 3}}),
+    RunCase("RepeatStopsAtAFailure", "  repeat: {times: 3, child: {act: {}}}\n",
+            {{"act", "", "SUCCESS, FAILURE broke"}}, "FAILURE broke", 0, {{"act", kTicks, 2}}),
+    RunCase("TimeoutPassesAChildThatFinishesInTime",
+            "  timeout: {timeout_s: 0.5, child: {act: {}}}\n", {{"act", "", "RUNNING x3, SUCCESS"}},
+            "SUCCESS"),
+    RunCase("InverterTurnsSuccessIntoFailure", "  inverter: {child: {act: {}}}\n",
+            {{"act", "", "RUNNING, SUCCESS"}}, "FAILURE inverted"),
+    RunCase("InverterTurnsFailureIntoSuccess", "  inverter: {child: {act: {}}}\n",
+            {{"act", "", "FAILURE x"}}, "SUCCESS"),
+    RunCase("ForceSuccessOverridesAFailure", "  force_success: {child: {act: {}}}\n",
+            {{"act", "", "FAILURE x"}}, "SUCCESS"),
+    RunCase("ForceFailureOverridesASuccess", "  force_failure: {child: {act: {}}}\n",
+            {{"act", "", "SUCCESS"}}, "FAILURE forced_failure"),
+    RunCase("ForceFailureKeepsTheChildsOwnReason", "  force_failure: {child: {act: {}}}\n",
+            {{"act", "", "FAILURE own"}}, "FAILURE own"),
+    RunCase("RecoverRunsTheMatchingRecoveryThenTheChildAgain", kRecover,
+            {{"act", "/recover/dock", "FAILURE target_lost, RUNNING, SUCCESS"},
+             {"act", "/recover/research[target_lost]", "RUNNING, SUCCESS"}},
+            "SUCCESS", 0, {{"/recover/back_off[failure]", kTicks, 0}},
+            {"/recover/dock FAILURE target_lost", "/recover RUNNING",
+             "/recover/research[target_lost] RUNNING", "/recover/research[target_lost] SUCCESS",
+             "/recover/dock RUNNING", "/recover/dock SUCCESS", "/recover SUCCESS"}),
+    RunCase("RecoverUsesTheCatchAllForOtherCodes", kRecover,
+            {{"act", "/recover/dock", "FAILURE dock_miss, SUCCESS"}}, "SUCCESS", 0,
+            {{"/recover/back_off[failure]", kTicks, 1}}),
+    RunCase("RecoverFailsWithTheLastReasonWhenAttemptsRunOut", kRecover,
+            {{"act", "/recover/dock", "FAILURE target_lost, FAILURE dock_miss, FAILURE last_one"}},
+            "FAILURE last_one", 0, {{"/recover/dock", kTicks, 3}}),
+    RunCase("RecoverAFailingRecoveryFailsWithItsReason", kRecover,
+            {{"act", "/recover/dock", "FAILURE target_lost"},
+             {"act", "/recover/research[target_lost]", "FAILURE search_exhausted"}},
+            "FAILURE search_exhausted"),
+    RunCase("RecoverWithoutARecoveryForTheCodeFailsAtOnce", R"(  recover:
+    child: {act: {}}
+    on: {target_lost: {act: {}}}
+)",
+            {{"act", "", "FAILURE dock_miss"}}, "FAILURE dock_miss", 0, {{"act", kTicks, 1}}),
+    RunCase("RecoverHaltingHaltsTheRunningRecovery", R"(  timeout:
+    timeout_s: 0.3
+    child:
+      recover:
+        child: {act: {name: dock}}
+        on: {target_lost: {act: {name: research}}}
+)",
+            {{"act", "/timeout/recover/dock", "FAILURE target_lost"},
+             {"act", "/timeout/recover/research[target_lost]", "RUNNING"}},
+            "FAILURE timeout", 0,
+            {{"/timeout/recover/research[target_lost]", kHalts, 1},
+             {"/timeout/recover/dock", kHalts, 0}}),
+};
 
-TEST(Repeat, RunsTheChildTimesAndStopsAtAFailure) {
-  auto h = make_harness();
-  h->script("act", "RUNNING, SUCCESS");
-  EXPECT_EQ(h->run_text(mission_text("  repeat: {times: 3, child: {act: {}}}\n")).status,
-            Status::kSuccess);
-  EXPECT_EQ(h->stats("act").starts, 3);
-  h->script("act", "SUCCESS, FAILURE broke");
-  const RunResult r = h->run_text(mission_text("  repeat: {times: 3, child: {act: {}}}\n"));
-  EXPECT_EQ(r.reason.code, "broke");
-  EXPECT_EQ(h->stats("act").ticks, 2);
-}
+class Decorators : public RunCases {};
+TEST_P(Decorators, Runs) { expect_run(GetParam()); }
+INSTANTIATE_TEST_SUITE_P(, Decorators, ::testing::ValuesIn(kCases), run_case_name);
 
 TEST(Timeout, FailsWithTimeoutAndHaltsTheChildOnce) {
   auto h = make_harness();
@@ -52,13 +95,6 @@ TEST(Timeout, FailsWithTimeoutAndHaltsTheChildOnce) {
   EXPECT_EQ(h->stats("act").halts, 1);
 }
 
-TEST(Timeout, PassesAChildThatFinishesInTime) {
-  auto h = make_harness();
-  h->script("act", "RUNNING x3, SUCCESS");
-  EXPECT_EQ(h->run_text(mission_text("  timeout: {timeout_s: 0.5, child: {act: {}}}\n")).status,
-            Status::kSuccess);
-}
-
 TEST(Timeout, ReadsItsLimitFromTheBlackboard) {
   auto h = make_harness();
   h->script("act", "RUNNING");
@@ -66,101 +102,6 @@ TEST(Timeout, ReadsItsLimitFromTheBlackboard) {
       "mission: t\ntick_period_s: 0.1\nblackboard: {limit: 0.2}\n"
       "tree: {timeout: {timeout_s: \"{limit}\", child: {act: {}}}}\n");
   EXPECT_DOUBLE_EQ(r.sim_time_s, 0.2);
-}
-
-TEST(Inverter, SwapsSuccessAndFailure) {
-  auto h = make_harness();
-  h->script("act", "RUNNING, SUCCESS");
-  RunResult r = h->run_text(mission_text("  inverter: {child: {act: {}}}\n"));
-  EXPECT_EQ(r.status, Status::kFailure);
-  EXPECT_EQ(r.reason.code, "inverted");
-  h->script("act", "FAILURE x");
-  EXPECT_EQ(h->run_text(mission_text("  inverter: {child: {act: {}}}\n")).status, Status::kSuccess);
-}
-
-TEST(ForceSuccessAndFailure, OverrideTheOutcome) {
-  auto h = make_harness();
-  h->script("act", "FAILURE x");
-  EXPECT_EQ(h->run_text(mission_text("  force_success: {child: {act: {}}}\n")).status,
-            Status::kSuccess);
-  h->script("act", "SUCCESS");
-  const RunResult r = h->run_text(mission_text("  force_failure: {child: {act: {}}}\n"));
-  EXPECT_EQ(r.reason.code, "forced_failure");
-  h->script("act", "FAILURE own");
-  EXPECT_EQ(h->run_text(mission_text("  force_failure: {child: {act: {}}}\n")).reason.code, "own");
-}
-
-const char* kRecover = R"(  recover:
-    attempts: 2
-    child: {act: {name: dock}}
-    on:
-      target_lost: {act: {name: research}}
-      failure: {act: {name: back_off}}
-)";
-
-TEST(Recover, RunsTheMatchingRecoveryThenTheChildAgain) {
-  auto h = make_harness();
-  h->script_path("act", "/recover/dock", "FAILURE target_lost, RUNNING, SUCCESS");
-  h->script_path("act", "/recover/research[target_lost]", "RUNNING, SUCCESS");
-  const RunResult r = h->run_text(mission_text(kRecover));
-  EXPECT_EQ(r.status, Status::kSuccess);
-  EXPECT_EQ(
-      h->trace().lines(),
-      (Lines{"/recover/dock FAILURE target_lost", "/recover RUNNING",
-             "/recover/research[target_lost] RUNNING", "/recover/research[target_lost] SUCCESS",
-             "/recover/dock RUNNING", "/recover/dock SUCCESS", "/recover SUCCESS"}));
-  EXPECT_EQ(h->stats("/recover/back_off[failure]").ticks, 0);
-}
-
-TEST(Recover, UsesTheCatchAllForOtherCodes) {
-  auto h = make_harness();
-  h->script_path("act", "/recover/dock", "FAILURE dock_miss, SUCCESS");
-  EXPECT_EQ(h->run_text(mission_text(kRecover)).status, Status::kSuccess);
-  EXPECT_EQ(h->stats("/recover/back_off[failure]").ticks, 1);
-}
-
-TEST(Recover, FailsWithTheLastReasonWhenAttemptsRunOut) {
-  auto h = make_harness();
-  h->script_path("act", "/recover/dock",
-                 "FAILURE target_lost, FAILURE dock_miss, FAILURE last_one");
-  const RunResult r = h->run_text(mission_text(kRecover));
-  EXPECT_EQ(r.status, Status::kFailure);
-  EXPECT_EQ(r.reason.code, "last_one");
-  EXPECT_EQ(h->stats("/recover/dock").ticks, 3);
-}
-
-TEST(Recover, AFailingRecoveryFailsWithItsReason) {
-  auto h = make_harness();
-  h->script_path("act", "/recover/dock", "FAILURE target_lost");
-  h->script_path("act", "/recover/research[target_lost]", "FAILURE search_exhausted");
-  EXPECT_EQ(h->run_text(mission_text(kRecover)).reason.code, "search_exhausted");
-}
-
-TEST(Recover, WithoutARecoveryForTheCodeFailsAtOnce) {
-  auto h = make_harness();
-  h->script("act", "FAILURE dock_miss");
-  const RunResult r = h->run_text(mission_text(R"(  recover:
-    child: {act: {}}
-    on: {target_lost: {act: {}}}
-)"));
-  EXPECT_EQ(r.reason.code, "dock_miss");
-  EXPECT_EQ(h->stats("act").ticks, 1);
-}
-
-TEST(Recover, HaltingHaltsTheRunningRecovery) {
-  auto h = make_harness();
-  h->script_path("act", "/timeout/recover/dock", "FAILURE target_lost");
-  h->script_path("act", "/timeout/recover/research[target_lost]", "RUNNING");
-  const RunResult r = h->run_text(mission_text(R"(  timeout:
-    timeout_s: 0.3
-    child:
-      recover:
-        child: {act: {name: dock}}
-        on: {target_lost: {act: {name: research}}}
-)"));
-  EXPECT_EQ(r.reason.code, "timeout");
-  EXPECT_EQ(h->stats("/timeout/recover/research[target_lost]").halts, 1);
-  EXPECT_EQ(h->stats("/timeout/recover/dock").halts, 0);
 }
 
 TEST(Nesting, ATickTicksEachNodeAtMostOnceHoweverDecoratorsNest) {
