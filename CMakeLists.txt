@@ -80,6 +80,18 @@ dock6d_library(dock6d_app app RECURSE
   DEPS dock6d_skills dock6d_sim dock6d_hardware $<TARGET_NAME_IF_EXISTS:dock6d_calibration>
        ${orocos_kdl_LIBRARIES} CLI11::CLI11 spdlog::spdlog benchmark::benchmark)
 target_include_directories(dock6d_app PUBLIC ${orocos_kdl_INCLUDE_DIRS})
+# The replay viewer's page files, embedded in the binary at build time
+# (app/replay/web_assets.hpp), so an installed dock6d writes pages without
+# the source tree.
+file(GLOB replay_web_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/replay/web/*)
+list(SORT replay_web_files)
+set(replay_web_cpp ${CMAKE_BINARY_DIR}/generated/app/replay/web_assets.cpp)
+add_custom_command(OUTPUT ${replay_web_cpp}
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${replay_web_files}" -DOUT=${replay_web_cpp}
+          -P ${CMAKE_SOURCE_DIR}/app/replay/embed_web.cmake
+  DEPENDS ${replay_web_files} ${CMAKE_SOURCE_DIR}/app/replay/embed_web.cmake
+  COMMENT "Embedding app/replay/web/ in dock6d" VERBATIM)
+target_sources(dock6d_app PRIVATE ${replay_web_cpp})
 # What a results folder records about the build (app/provenance.cpp only, so
 # a new commit recompiles one file): the version, the git commit at configure
 # time ("unknown" outside a git checkout), the build type and the source
@@ -104,9 +116,9 @@ endif()
 set_source_files_properties(${CMAKE_SOURCE_DIR}/app/provenance.cpp PROPERTIES
   COMPILE_DEFINITIONS
   "DOCK6D_VERSION=\"${PROJECT_VERSION}\";DOCK6D_GIT_COMMIT=\"${DOCK6D_GIT_COMMIT}\";DOCK6D_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";DOCK6D_SOURCE_DATA_DIR=\"${CMAKE_SOURCE_DIR}/missions\"")
-# The files that find data in the source tree: the replay viewer's page
-# template (app/replay/web), the default chain data and world file.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/app/replay/replay.cpp
+# The files that find data in the source tree: the default chain data and
+# world file.
+set_source_files_properties(
   ${CMAKE_SOURCE_DIR}/world/model/chain_io.cpp ${CMAKE_SOURCE_DIR}/world/sim/world_options.cpp
   PROPERTIES COMPILE_DEFINITIONS DOCK6D_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
@@ -114,6 +126,13 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/app/replay/replay.cpp
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/cli/*.cpp)
 add_executable(dock6d ${cli_srcs})
 target_link_libraries(dock6d PRIVATE dock6d_app)
+
+# `cmake --install build --prefix P`: P/bin/dock6d and its data where
+# app/provenance.cpp's data_dir() looks for it (P/share/dock6d/missions, the
+# model files the worlds name in P/share/dock6d/world/data).
+install(TARGETS dock6d RUNTIME DESTINATION bin)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/missions/ DESTINATION share/dock6d/missions)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/world/data/ DESTINATION share/dock6d/world/data)
 
 enable_testing()
 add_subdirectory(tests)

@@ -50,6 +50,8 @@ Node::Node(NodeArgs& args)
     throw std::logic_error("node '" + args.path + "' built without a context or blackboard");
   if (!args.conditions.empty())
     conditions_ = std::make_unique<NodeConditions>(std::move(args.conditions));
+  for (const auto& [name, p] : args.params)
+    if (p.spec && p.spec->output && p.is_reference()) outputs_.emplace_back(name, p.reference);
 }
 
 bool Node::may_run() const {

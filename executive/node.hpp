@@ -59,6 +59,7 @@
 #include <string_view>
 #include <thread>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "executive/blackboard.hpp"
@@ -251,6 +252,11 @@ class Node {
   // "duration_s=1.5 code=x": the parameters as written, for tree views.
   const std::string& summary() const { return summary_; }
   void set_summary(std::string s) { summary_ = std::move(s); }
+  // Its output parameters, in name order: parameter name -> the blackboard
+  // entry it writes (what the trace shows with a SUCCESS).
+  const std::vector<std::pair<std::string, std::string>>& outputs() const { return outputs_; }
+  // The value in an output's entry (an outputs() second), or null when it has none yet.
+  const Value* output_value(std::string_view entry) const { return blackboard_->find(entry); }
 
  protected:
   virtual Status on_tick() = 0;
@@ -296,6 +302,7 @@ class Node {
   std::string path_;
   std::string label_;
   std::string summary_;
+  std::vector<std::pair<std::string, std::string>> outputs_;
   FailureReason failure_;
 };
 

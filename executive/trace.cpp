@@ -20,6 +20,19 @@ std::string trace_json(const TraceEvent& e) {
                         json_string(r.message), json_string(r.node));
   }
   if (e.halted) line += R"(,"halted":true)";
+  // What a node that succeeded wrote: each output's entry, typed and as
+  // `dock6d` formats it (a located target's pose, a planned path).
+  if (e.status == Status::kSuccess && !e.node->outputs().empty()) {
+    std::string outputs;
+    for (const auto& [name, key] : e.node->outputs()) {
+      const Value* v = e.node->output_value(key);
+      if (!v || v->empty()) continue;
+      outputs += fmt::format(R"({}{}:{{"entry":{},"type":{},"value":{}}})",
+                             outputs.empty() ? "" : ",", json_string(name), json_string(key),
+                             json_string(std::string(v->type->name)), json_string(v->format()));
+    }
+    if (!outputs.empty()) line += R"(,"outputs":{)" + outputs + "}";
+  }
   line += "}";
   return line;
 }

@@ -1,5 +1,6 @@
 // The replay page generator: reads a run's files, exports the chain and the
-// world's geometry, embeds them as JSON in the template of app/replay/web/.
+// world's geometry, embeds them as JSON in the template of app/replay/web/
+// (built into the binary: web_assets.hpp).
 #include "app/replay/replay.hpp"
 
 #include <arpa/inet.h>
@@ -16,10 +17,13 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 #include <regex>
 #include <sstream>
 
 #include "app/batch.hpp"
+#include "app/provenance.hpp"
+#include "app/replay/web_assets.hpp"
 #include "app/results.hpp"
 #include "app/scenario.hpp"
 #include "world/kinematics/chain_kinematics.hpp"
@@ -62,12 +66,13 @@ void write_text(const fs::path& p, const std::string& text) {
   fs::rename(tmp, p);
 }
 
-// The source tree (CMakeLists.txt defines it for this file: __FILE__ is
-// relative under ccache's base_dir).
-fs::path source_root() { return fs::path(DOCK6D_SOURCE_DIR); }
-
-fs::path web_dir(const ReplayOptions& o) {
-  return o.web_dir.empty() ? source_root() / "app" / "replay" / "web" : fs::path(o.web_dir);
+// A page file: from options.web_dir when it names one (to try a changed
+// page without rebuilding), else the copy embedded at build time.
+std::string web_file(const ReplayOptions& o, const std::string& name) {
+  if (!o.web_dir.empty()) return read_text(fs::path(o.web_dir) / name);
+  const auto text = web_asset(name);
+  if (!text) throw ReplayError(name + ": not a page file this dock6d was built with");
+  return std::string(*text);
 }
 
 // One CSV line split into fields (RFC 4180 quotes).
@@ -344,12 +349,102 @@ json world_json(const world::sim::WorldOptions& w) {
           {"source", w.source_file}};
 }
 
+// A pose as `dock6d` formats it (skills/skill_types.hpp format_pose:
+// "[x y z] m, rpy [roll pitch yaw] deg", R = Rz(yaw) Ry(pitch) Rx(roll)),
+// or nothing when `text` is not one.
+std::optional<Pose> parse_pose(const std::string& text) {
+  static const std::regex pose(R"(^\[(\S+) (\S+) (\S+)\] m, rpy \[(\S+) (\S+) (\S+)\] deg$)");
+  std::smatch m;
+  if (!std::regex_match(text, m, pose)) return std::nullopt;
+  double v[6];
+  for (int i = 0; i < 6; ++i) {
+    char* end = nullptr;
+    const std::string f = m[i + 1].str();
+    v[i] = std::strtod(f.c_str(), &end);
+    if (end != f.c_str() + f.size() || !std::isfinite(v[i])) return std::nullopt;
+  }
+  constexpr double kDeg = M_PI / 180;
+  return translation({v[0], v[1], v[2]}) * rotation(v[5] * kDeg, Eigen::Vector3d::UnitZ()) *
+         rotation(v[4] * kDeg, Eigen::Vector3d::UnitY()) *
+         rotation(v[3] * kDeg, Eigen::Vector3d::UnitX());
+}
+
+// The target poses the skills located, in time order: every pose a node
+// wrote when it succeeded (the trace's "outputs" of type pose: locate's
+// `out`, in the arm-base frame).
+std::vector<std::pair<double, Pose>> located_poses(const json& trace) {
+  std::vector<std::pair<double, Pose>> out;
+  for (const json& e : trace["events"]) {
+    const json& extra = e[5];
+    if (e[2] != "SUCCESS" || !extra.is_object() || !extra.contains("outputs") ||
+        !extra["outputs"].is_object())
+      continue;
+    for (const auto& [name, o] : extra["outputs"].items()) {
+      if (!o.is_object() || o.value("type", "") != "pose" || !o.contains("value") ||
+          !o["value"].is_string())
+        continue;
+      if (const auto p = parse_pose(o["value"].get<std::string>()))
+        out.emplace_back(e[0].get<double>(), *p);
+    }
+  }
+  return out;
+}
+
+// Adds located_offset_{x,y,z}_mm to the telemetry columns: the last located
+// target dock at or before each row, seen from the end dock at the row's
+// joint angles (forward kinematics of the world's chain), in mm, beside
+// telemetry's true dock_offset_*_mm. Null before the first locate, and once
+// the arm has more joints than the chain (an aggregated module).
+void add_located_offsets(json& telemetry, const json& trace, const world::model::Chain& chain) {
+  const auto joint_column = [](int i) {  // appended, not summed: GCC 12's -Wrestrict false alarm
+    std::string name = "q";
+    name += std::to_string(i);
+    name += "_rad";
+    return name;
+  };
+  const auto located = located_poses(trace);
+  const json& tel = telemetry;  // reads add no columns
+  // The number in column `name` at `row`, or nothing.
+  const auto number = [&](const std::string& name, std::size_t row) -> std::optional<double> {
+    const auto it = tel.find(name);
+    if (it == tel.end() || !it->is_array() || row >= it->size() || !(*it)[row].is_number())
+      return std::nullopt;
+    return (*it)[row].get<double>();
+  };
+  const auto t_col = tel.find("t_s");
+  const std::size_t rows = t_col != tel.end() && t_col->is_array() ? t_col->size() : 0;
+  const world::kinematics::ChainKinematics kin(chain);
+  const int dof = kin.dof();
+  json cols[3] = {json::array(), json::array(), json::array()};
+  std::size_t next = 0;
+  const Pose* target = nullptr;
+  for (std::size_t row = 0; row < rows; ++row) {
+    const std::optional<double> t = number("t_s", row);
+    while (t && next < located.size() && located[next].first <= *t)
+      target = &located[next++].second;
+    Eigen::VectorXd q(dof);
+    bool ok = target != nullptr && !number(joint_column(dof), row);  // not grown
+    for (int i = 0; ok && i < dof; ++i) {
+      const std::optional<double> qi = number(joint_column(i), row);
+      ok = qi.has_value();
+      if (ok) q[i] = *qi;
+    }
+    const Eigen::Vector3d d =
+        ok ? Eigen::Vector3d((kin.end_dock(q).inverse() * *target).translation() * 1000)
+           : Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) cols[k].push_back(ok ? json(d[k]) : json(nullptr));
+  }
+  telemetry["located_offset_x_mm"] = std::move(cols[0]);
+  telemetry["located_offset_y_mm"] = std::move(cols[1]);
+  telemetry["located_offset_z_mm"] = std::move(cols[2]);
+}
+
 // The world the run used, with its scenario's target placement when the
 // scenario file names it (C-4's random rows resolved for the run's seed).
 // Returns whether the placement was found.
 bool load_world(const ReplayOptions& o, const json& summary, world::sim::WorldOptions* w) {
   const std::string world_file =
-      o.world.empty() ? (source_root() / "missions" / "worlds" / "default.yaml").string() : o.world;
+      o.world.empty() ? (fs::path(data_dir()) / "worlds" / "default.yaml").string() : o.world;
   try {
     *w = world::sim::load_world_options(world_file);
   } catch (const std::exception& e) {
@@ -357,7 +452,7 @@ bool load_world(const ReplayOptions& o, const json& summary, world::sim::WorldOp
   }
   const std::string scen_file =
       o.scenarios.empty()
-          ? (source_root() / "missions" / "scenarios" / "table1.yaml").lexically_normal().string()
+          ? (fs::path(data_dir()) / "scenarios" / "table1.yaml").lexically_normal().string()
           : o.scenarios;
   const std::string name = summary.value("scenario", "");
   if (name.empty() || !fs::exists(scen_file)) return false;
@@ -428,20 +523,19 @@ void replace_all(std::string& s, const std::string& key, const std::string& valu
 std::string render_page(const ReplayOptions& o, const std::string& html_file,
                         const std::string& js_file, const std::string& title,
                         const std::string& assets_rel, const json& data) {
-  const fs::path web = web_dir(o);
-  std::string page = read_text(web / html_file);
-  replace_all(page, "{{HEAD}}", read_text(web / "head.html"));
+  std::string page = web_file(o, html_file);
+  replace_all(page, "{{HEAD}}", web_file(o, "head.html"));
   replace_all(page, "{{TITLE}}", html_escape(title));
-  replace_all(page, "{{CSS}}", read_text(web / "replay.css"));
+  replace_all(page, "{{CSS}}", web_file(o, "replay.css"));
   replace_all(page, "{{ASSETS}}", assets_rel);
   // Data and code last: they may hold anything that looks like a key.
-  const std::string js = read_text(web / js_file);
+  const std::string js = web_file(o, js_file);
   const std::string data_text = script_json(data);
   const std::size_t d = page.find("{{DATA}}");
-  if (d == std::string::npos) throw ReplayError((web / html_file).string() + ": no {{DATA}}");
+  if (d == std::string::npos) throw ReplayError(html_file + ": no {{DATA}}");
   page.replace(d, 8, data_text);
   const std::size_t s = page.find("{{SCRIPT}}", d + data_text.size());
-  if (s == std::string::npos) throw ReplayError((web / html_file).string() + ": no {{SCRIPT}}");
+  if (s == std::string::npos) throw ReplayError(html_file + ": no {{SCRIPT}}");
   page.replace(s, 10, js);
   return page;
 }
@@ -544,6 +638,7 @@ std::string write_run_replay(const std::string& run_dir, const ReplayOptions& op
                {"tree", tree_json(dir / "tree.txt")},
                {"video", nullptr},
                {"video_note", ""}};
+  add_located_offsets(data["telemetry"], data["trace"], w.arm.chain);
   std::string why;
   const std::string video = browser_video(dir, &why);
   if (!video.empty()) data["video"] = video;

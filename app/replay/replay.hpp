@@ -6,7 +6,7 @@
 //   const std::string page = write_replay(dir, {});   // a run or a batch folder
 //
 // The pages work offline from file://: the HTML, CSS and JavaScript come from
-// app/replay/web/ (read at view time from the source tree), the run's data is
+// app/replay/web/ (embedded in the binary at build time), the run's data is
 // embedded in the page as JSON, and three.js (Debian's libjs-three, classic
 // build) is copied beside the page; nothing is fetched at view time.
 //
@@ -29,9 +29,9 @@ class ReplayError : public std::runtime_error {
 };
 
 struct ReplayOptions {
-  std::string world;      // world file the runs used; empty: the source tree's default
-  std::string scenarios;  // scenario file (the target's placement); empty: table1.yaml
-  std::string web_dir;    // page template folder; empty: the source tree's app/replay/web
+  std::string world;      // world file the runs used; empty: data_dir()'s worlds/default.yaml
+  std::string scenarios;  // scenario file (the target's placement); empty: its table1.yaml
+  std::string web_dir;    // page files folder; empty: the ones built in (app/replay/web)
   std::string three_dir = "/usr/share/javascript/three";  // libjs-three
 };
 

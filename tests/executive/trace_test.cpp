@@ -46,6 +46,34 @@ TEST(Trace, TwoRunsOfTheDemoWriteTheSameBytes) {
   EXPECT_EQ(a, b);
 }
 
+// A node that succeeds shows what it wrote: each output parameter's entry,
+// its type and its value as `dock6d` formats it; a failure shows none.
+TEST(Trace, ASuccessCarriesTheNodesOutputs) {
+  Registry r;
+  register_builtin_nodes(r);
+  LoadResult loaded = load_mission_text(R"(mission: outputs
+blackboard: {n: 1}
+tree:
+  sequence:
+    - set: {key: gain, value: 0.25}
+    - increment: {key: n}
+    - check: {key: "{n}", op: eq, value: 5}
+)",
+                                        "t.yaml", r);
+  ASSERT_TRUE(loaded.ok()) << loaded.report();
+  std::ostringstream out;
+  JsonlTraceWriter writer(out);
+  loaded.tree->context().add_sink(&writer);
+  run_simulated(*loaded.tree);
+  EXPECT_EQ(
+      out.str(),
+      R"({"t":0,"node":"/sequence/set[0]","status":"SUCCESS","outputs":{"key":{"entry":"gain","type":"double","value":"0.25"}}}
+{"t":0,"node":"/sequence/increment[1]","status":"SUCCESS","outputs":{"key":{"entry":"n","type":"int","value":"2"}}}
+{"t":0,"node":"/sequence/check[2]","status":"FAILURE","reason":{"code":"check_failed","message":"n = 2, expected eq 5","node":"/sequence/check[2]"}}
+{"t":0,"node":"/sequence","status":"FAILURE","reason":{"code":"check_failed","message":"n = 2, expected eq 5","node":"/sequence/check[2]"}}
+)");
+}
+
 TEST(Trace, JsonLinesCarryTimeNodeStatusAndReason) {
   Registry r;
   register_builtin_nodes(r);

@@ -5,7 +5,8 @@
 //
 // For tests, #scene-state holds the scene at the shown time as JSON (the
 // telemetry row shown, the rig angle, the end dock's pose in the table
-// frame), and body[data-ready] is set once the page has drawn.
+// frame, the located dock offset), and body[data-ready] is set once the
+// page has drawn.
 (function () {
   'use strict';
   var timing = {script_start_ms: performance.now()};
@@ -383,9 +384,14 @@
     {title: 'rig angle (deg)', series: [{v: tel.rig_angle_rad, k: deg, c: '#1f4e9c', n: 'rig'}]},
     {title: 'wheel speed (rad/s)', series: [{v: tel.wheel_speed_rad_s, k: 1, c: '#c0392b', n: 'wheel'}]},
     {title: 'blob error E (px)', series: [{v: tel.blob_error_px, k: 1, c: '#8e44ad', n: 'E'}]},
-    {title: 'true dock offset, target dock in the end dock frame (mm)',
+    // True (telemetry) and located (what the skills estimated: the last
+    // locate's target seen from the end dock; app/replay/replay.cpp), dashed.
+    {title: 'dock offset, target dock in the end dock frame (mm): true, located (dashed)',
      series: [{v: tel.dock_offset_x_mm, k: 1, c: '#c0392b', n: 'x'}, {v: tel.dock_offset_y_mm, k: 1, c: '#2e8540', n: 'y'},
-              {v: tel.dock_offset_z_mm, k: 1, c: '#1f4e9c', n: 'z'}]},
+              {v: tel.dock_offset_z_mm, k: 1, c: '#1f4e9c', n: 'z'},
+              {v: tel.located_offset_x_mm, k: 1, c: '#c0392b', n: 'located x', dash: true},
+              {v: tel.located_offset_y_mm, k: 1, c: '#2e8540', n: 'located y', dash: true},
+              {v: tel.located_offset_z_mm, k: 1, c: '#1f4e9c', n: 'located z', dash: true}]},
     {title: 'joint angles (deg)', series: plottedJoints.map(function (col, i) {
       return {v: col, k: deg, c: 'hsl(' + (i * 47 % 360) + ',65%,42%)', n: 'q' + i};
     })}
@@ -428,7 +434,7 @@
     g.fillText('0', x0, h - 4); g.fillText(tEnd.toFixed(0) + ' s', x1 - 30, h - 4);
     p.spec.series.forEach(function (s) {
       if (!s.v) return;
-      g.strokeStyle = s.c; g.lineWidth = 1.2; g.beginPath();
+      g.strokeStyle = s.c; g.lineWidth = 1.2; g.setLineDash(s.dash ? [5, 3] : []); g.beginPath();
       var pen = false;
       for (var i = 0; i < N; ++i) {
         var v = s.v[i];
@@ -477,6 +483,12 @@
   var scrub = document.getElementById('scrub');
   scrub.max = String(tEnd);
   var stateEl = document.getElementById('scene-state');
+  // The located dock offset at a row ([x, y, z] mm), or null before the first locate.
+  function locatedAt(row) {
+    var x = tel.located_offset_x_mm;
+    if (!x || x[row] === null || x[row] === undefined) return null;
+    return [x[row], tel.located_offset_y_mm[row], tel.located_offset_z_mm[row]];
+  }
   function update() {
     var row = rowAt(current);
     var s = sceneAt(row);
@@ -494,7 +506,7 @@
     stateEl.textContent = JSON.stringify({
       t: current, row: row, row_t: s.t, rig_angle_rad: s.rig, dof: s.q.length, grown: s.grown,
       end_dock_m: s.endDock ? s.endDock.p : null, end_dock_r: s.endDock ? s.endDock.r : null,
-      target_dock_m: s.targetDock, drawn: !!three
+      target_dock_m: s.targetDock, located_offset_mm: locatedAt(row), drawn: !!three
     });
   }
   function setTime(t, writeHash) {

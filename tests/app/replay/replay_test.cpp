@@ -14,6 +14,8 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -257,10 +259,69 @@ TEST_F(ReplayPage, ShowsTheTraceAndTheArmAtTheScrubbedTime) {
   EXPECT_LT((drawn - expected).norm(), 1e-3)
       << "scene " << drawn.transpose() << " FK " << expected.transpose();
 
+  // The located dock offset (the last locate's target seen from the end
+  // dock) is plotted beside the true one, and at T they agree to within the
+  // locate's error: a few millimetres, not the offset itself.
+  EXPECT_NE(dom.find("located x"), std::string::npos) << "no located series in the plots";
+  ASSERT_TRUE(state["located_offset_mm"].is_array()) << state.dump();
+  const Eigen::Vector3d located(state["located_offset_mm"][0].get<double>(),
+                                state["located_offset_mm"][1].get<double>(),
+                                state["located_offset_mm"][2].get<double>());
+  const std::vector<std::string>& header = rows[0];
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return std::stod(rows[row].at(static_cast<std::size_t>(it - header.begin())));
+  };
+  const Eigen::Vector3d true_offset(column("dock_offset_x_mm"), column("dock_offset_y_mm"),
+                                    column("dock_offset_z_mm"));
+  EXPECT_GT(true_offset.norm(), 20.0) << "the arm should still be on its way at T";
+  EXPECT_LT((located - true_offset).norm(), 8.0)
+      << "located " << located.transpose() << " true " << true_offset.transpose();
+
   // Not blank.
   const fs::path png = run_dir_->parent_path() / "replay.png";
   ASSERT_EQ(run_chromium(url, run_dir_->parent_path() / "profile", chrome_log, {}, png), 0);
   EXPECT_GT(scene_contrast(png), 8.0);
+}
+
+// `cmake --install` into a prefix, then the installed dock6d writes the
+// replay with the source tree hidden (a tmpfs mounted over it in a user and
+// mount namespace): the page files are built in, the world and scenario
+// defaults come from <prefix>/share/dock6d.
+TEST_F(ReplayPage, AnInstalledDock6dNeedsNoSourceTree) {
+  const fs::path prefix = scratch_path("replay", "prefix");
+  const fs::path build = fs::path(DOCK6D_BINARY).parent_path();
+  const fs::path log = run_dir_->parent_path() / "install.log";
+  ASSERT_EQ(std::system(("cmake --install '" + build.string() + "' --prefix '" + prefix.string() +
+                         "' > '" + log.string() + "' 2>&1")
+                            .c_str()),
+            0)
+      << read_text(log);
+  const std::string hide = "unshare -r -m sh -c 'mount -t tmpfs none \"" + kSource.string() +
+                           "\" && test ! -e \"" + (kSource / "CMakeLists.txt").string() + "\" && ";
+  if (std::system((hide + "true' > /dev/null 2>&1").c_str()) != 0)
+    GTEST_SKIP() << "no user and mount namespaces here (unshare -r -m) to hide the source tree";
+  const fs::path run = scratch_path("replay", "installed_run");
+  fs::copy(*run_dir_, run, fs::copy_options::recursive);
+  fs::remove(run / "replay.html");
+  const fs::path view_log = run_dir_->parent_path() / "installed_view.log";
+  const int rc =
+      std::system((hide + "exec \"" + (prefix / "bin" / "dock6d").string() + "\" view \"" +
+                   run.string() + "\"' > '" + view_log.string() + "' 2>&1")
+                      .c_str());
+  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << read_text(view_log);
+  EXPECT_EQ(read_text(view_log), (run / "replay.html").string() + "\n");
+  const std::string page = read_text(run / "replay.html");
+  EXPECT_NE(page.find(read_text(kSource / "app/replay/web/replay.js")), std::string::npos)
+      << "the page's script is not the built-in replay.js";
+  EXPECT_NE(page.find(read_text(kSource / "app/replay/web/replay.css")), std::string::npos);
+  for (const char* key :
+       {"{{HEAD}}", "{{TITLE}}", "{{CSS}}", "{{ASSETS}}", "{{DATA}}", "{{SCRIPT}}"})
+    EXPECT_EQ(page.find(key), std::string::npos) << key << " was left in the page";
+  EXPECT_NE(page.find((prefix / "share/dock6d/missions/worlds/default.yaml").string()),
+            std::string::npos)
+      << "the world should be the installed default";
+  EXPECT_TRUE(fs::exists(run / "three.min.js"));
 }
 
 TEST_F(ReplayPage, BatchIndexLinksEveryRunToItsReplay) {
