@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 
 namespace dock6d::tools {
 
@@ -13,6 +14,88 @@ std::string Verdict::failure_reason() const {
   if (!docked) return "released";
   if (max_height_m <= 0 || time_lifted_s < 0) return "not_lifted";
   return "not_held";
+}
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+double rotation_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * kRadToDeg;
+}
+
+cv::Mat camera_matrix(double fx, double fy, double cx, double cy) {
+  return (cv::Mat_<double>(3, 3) << fx, 0, cx, 0, fy, cy, 0, 0, 1);
+}
+
+cv::Mat distortion(const std::vector<double>& d) {
+  cv::Mat m(1, 5, CV_64F, cv::Scalar(0));
+  for (std::size_t i = 0; i < d.size() && i < 5; ++i) m.at<double>(0, static_cast<int>(i)) = d[i];
+  return m;
+}
+
+// Where the true camera images points (a grid over its image), against
+// where the given intrinsics put the same rays.
+double intrinsics_max_px(const world::BuildTruth& t, const world::CameraIntrinsics& given) {
+  const int w = given.width_px, h = given.height_px;
+  std::vector<cv::Point2d> seen;
+  for (int i = 0; i <= 8; ++i)
+    for (int j = 0; j <= 6; ++j)
+      seen.emplace_back(w * (0.02 + 0.96 * i / 8), h * (0.02 + 0.96 * j / 6));
+  std::vector<cv::Point2d> rays;
+  cv::undistortPoints(seen, rays, camera_matrix(t.fx, t.fy, t.cx, t.cy), distortion(t.distortion));
+  std::vector<cv::Point3d> points;
+  for (const auto& r : rays) points.emplace_back(r.x, r.y, 1.0);
+  std::vector<cv::Point2d> predicted;
+  cv::projectPoints(points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0),
+                    camera_matrix(given.fx, given.fy, given.cx, given.cy),
+                    distortion(given.distortion), predicted);
+  double worst = 0;
+  for (std::size_t i = 0; i < seen.size(); ++i)
+    worst = std::max(worst, cv::norm(seen[i] - predicted[i]));
+  return worst;
+}
+
+}  // namespace
+
+CalibrationError calibration_error(const world::BuildTruth& truth,
+                                   const world::model::Chain& nominal,
+                                   const world::model::Chain& given,
+                                   const Eigen::VectorXd& given_offsets_rad,
+                                   const world::CameraIntrinsics& camera, bool calibrated) {
+  CalibrationError e;
+  e.given = calibrated ? "calibration" : "nominal";
+  e.camera_mount_deg = rotation_deg(given.camera_in_end_dock, truth.camera_in_end_dock);
+  e.camera_mount_mm =
+      (given.camera_in_end_dock.translation() - truth.camera_in_end_dock.translation()).norm() *
+      1000;
+  // The encoder reads q_true + o; the given correction c makes q_true = q + c,
+  // so c = -o is exact and c + o is the error.
+  for (std::size_t j = 0; j < truth.joint_zero_offsets_rad.size(); ++j) {
+    const Eigen::Index i = static_cast<Eigen::Index>(j);
+    const double c = i < given_offsets_rad.size() ? given_offsets_rad[i] : 0.0;
+    e.joint_offset_deg.push_back((c + truth.joint_zero_offsets_rad[j]) * kRadToDeg);
+    e.joint_offset_max_deg = std::max(e.joint_offset_max_deg, std::abs(e.joint_offset_deg.back()));
+  }
+  const std::size_t modules = std::min(
+      {truth.connection_errors.size(), nominal.connections.size(), given.connections.size()});
+  for (std::size_t m = 1; m < modules; ++m) {
+    const Eigen::Isometry3d true_connection = nominal.connections[m] * truth.connection_errors[m];
+    e.connection_max_deg =
+        std::max(e.connection_max_deg, rotation_deg(given.connections[m], true_connection));
+    e.connection_max_mm = std::max(
+        e.connection_max_mm,
+        (given.connections[m].translation() - true_connection.translation()).norm() * 1000);
+  }
+  e.fx_px = camera.fx - truth.fx;
+  e.fy_px = camera.fy - truth.fy;
+  e.cx_px = camera.cx - truth.cx;
+  e.cy_px = camera.cy - truth.cy;
+  const double k1_given = camera.distortion.empty() ? 0.0 : camera.distortion[0];
+  const double k1_true = truth.distortion.empty() ? 0.0 : truth.distortion[0];
+  e.k1 = k1_given - k1_true;
+  if (truth.fx > 0 && camera.fx > 0) e.intrinsics_max_px = intrinsics_max_px(truth, camera);
+  return e;
 }
 
 DockError dock_error(const world::TruthSnapshot& truth) {

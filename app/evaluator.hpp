@@ -9,9 +9,13 @@
 // for a run that never latches, at the closest approach).
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "world/ground_truth.hpp"
+#include "world/model/chain.hpp"
+#include "world/robot.hpp"
 
 namespace dock6d::tools {
 
@@ -42,6 +46,34 @@ struct DockError {
   double angle_deg = 0;
 };
 DockError dock_error(const world::TruthSnapshot& truth);
+
+// What the skills were given (the nominal model or a calibration file)
+// against the robot's drawn build (BuildTruth), term by term. Errors are
+// given - true; angles in degrees, lengths in mm, pixels in px.
+struct CalibrationError {
+  std::string given;                     // "nominal" or "calibration"
+  double camera_mount_deg = 0;           // rotation between the given and the true camera mount
+  double camera_mount_mm = 0;            // distance between them
+  std::vector<double> joint_offset_deg;  // per joint: given correction + true encoder offset
+  double joint_offset_max_deg = 0;       // the largest |joint_offset_deg|
+  double connection_max_mm = 0;          // worst module-to-module connection (modules 1..)
+  double connection_max_deg = 0;
+  double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0;  // given - true
+  double k1 = 0;                                      // given - true
+  // The largest distance between where the true camera images a point and
+  // where the given intrinsics put it, over a grid of the image (px).
+  double intrinsics_max_px = 0;
+};
+
+// `given_chain` and `given_offsets_rad` (q_true = q_reported + offset, the
+// chain's joints; shorter is padded with 0) are what the skills use;
+// `nominal_chain` is the chain file the build was drawn on (true connection
+// m = nominal.connections[m] * truth.connection_errors[m]).
+CalibrationError calibration_error(const world::BuildTruth& truth,
+                                   const world::model::Chain& nominal_chain,
+                                   const world::model::Chain& given_chain,
+                                   const Eigen::VectorXd& given_offsets_rad,
+                                   const world::CameraIntrinsics& given_camera, bool calibrated);
 
 class Evaluator {
  public:

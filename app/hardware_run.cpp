@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "app/calibrated_robot.hpp"
 #include "app/evaluator.hpp"
 #include "app/interrupt_guard.hpp"
 #include "app/mission_run.hpp"
@@ -79,10 +80,6 @@ int run_hardware_mission(const HardwareRunOptions& o) {
         o.hardware.empty()
             ? (fs::path(mission_folder(o.mission)) / "hardware" / "emulated.yaml").string()
             : o.hardware);
-    if (!o.calibration.empty()) {
-      const hw::HardwareSpec cal = hw::load_hardware_file(o.calibration);
-      spec.camera = cal.camera;
-    }
     // The target's data sheet (where its tag and marker are printed) from the world file.
     target = target_info(
         world::sim::load_world_options(o.world.empty() ? default_world_for(o.mission) : o.world)
@@ -108,7 +105,17 @@ int run_hardware_mission(const HardwareRunOptions& o) {
     const bool dead = why.rfind("module_dead", 0) == 0;
     return fail_input(dead ? "module_dead" : "hardware_error", why, 1);
   }
-  context.bind(*robot, target);
+  // The skills see the robot through the calibration file, when given.
+  std::optional<CalibratedRobot> calibrated;
+  if (!o.calibration.empty()) {
+    try {
+      calibrated.emplace(*robot, load_robot_calibration(o.calibration, *robot));
+    } catch (const std::exception& e) {
+      return fail_input("invalid_calibration", e.what(), 2);
+    }
+    summary.calibration_file = o.calibration;
+  }
+  context.bind(calibrated ? static_cast<world::Robot&>(*calibrated) : *robot, target);
   WallClock clock(*robot);
   tree.set_clock(&clock);
 

@@ -23,7 +23,7 @@ struct HardwareRunOptions {
   std::string bus;          // tcp://HOST:PORT or serial:DEVICE[@BAUD]
   std::string camera;       // URL, file or device index
   std::string servo_bus;    // the Dynamixel bus when the hardware file maps joints to servos
-  std::string calibration;  // a file with a `camera:` section of intrinsics (hardware file form)
+  std::string calibration;  // calibration.yaml of `dock6d calibrate` (app/calibrated_robot.hpp)
   std::string out;
   bool quiet = false;
   double telemetry_period_s = 0.05;

@@ -11,6 +11,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "app/calibrated_robot.hpp"
 #include "app/evaluator.hpp"
 #include "app/faults.hpp"
 #include "app/interrupt_guard.hpp"
@@ -135,6 +136,7 @@ class RunRecord {
     summary.mission = o.mission;
     summary.mission_file = o.mission;
     summary.faults_file = o.faults;
+    summary.calibration_file = o.calibration;
     stamp_build(summary);
     summary.status = "error";
     summary.failure_reason = "incomplete";
@@ -263,6 +265,30 @@ std::unique_ptr<world::sim::SimWorld> build_world(const world::sim::WorldOptions
   } catch (const std::exception& e) {
     throw BadInput("invalid_world", e.what());
   }
+}
+
+// Step 2b: the calibration file, read for the world's robot. Throws BadInput.
+std::optional<calibration::CalibrationFile> load_calibration(const std::string& path,
+                                                             const world::Robot& robot) {
+  if (path.empty()) return std::nullopt;
+  try {
+    return load_robot_calibration(path, robot);
+  } catch (const std::exception& e) {
+    throw BadInput("invalid_calibration", e.what());
+  }
+}
+
+// What the skills were given against the world's drawn build: for a robot
+// with build errors or a calibrated run (else nothing is written).
+std::optional<CalibrationError> given_against_build(const world::sim::SimWorld& world,
+                                                    const world::Robot& skills_robot,
+                                                    const CalibratedRobot* calibrated) {
+  const world::BuildTruth truth = world.build_truth();
+  if (!truth.has_errors && !calibrated) return std::nullopt;
+  const Eigen::VectorXd offsets =
+      calibrated ? calibrated->joint_offsets_rad() : Eigen::VectorXd::Zero(world.chain().dof());
+  return calibration_error(truth, world.chain(), skills_robot.chain(), offsets,
+                           skills_robot.camera_intrinsics(), calibrated != nullptr);
 }
 
 // Step 3: the run's files under --out (none without it).
@@ -459,7 +485,13 @@ int run_robot_mission(const MissionRunOptions& o) {
 
     const std::unique_ptr<world::sim::SimWorld> world = build_world(in.world_options);
     FaultyRobot robot(*world, *world, in.faults);
-    context.bind(robot, target_info(in.world_options.target_module));
+    // The skills see the robot through the calibration file, when given.
+    std::optional<CalibratedRobot> calibrated;
+    if (auto file = load_calibration(o.calibration, robot)) calibrated.emplace(robot, *file);
+    world::Robot& skills_robot = calibrated ? static_cast<world::Robot&>(*calibrated) : robot;
+    record.summary.calibration_error =
+        given_against_build(*world, skills_robot, calibrated ? &*calibrated : nullptr);
+    context.bind(skills_robot, target_info(in.world_options.target_module));
     RobotClock clock(robot);
     tree.set_clock(&clock);
     RunOutputs outputs;

@@ -2,6 +2,10 @@
 // the world file and the scenario, binds the skills to it, ticks the tree on
 // the robot's clock, judges the run from ground truth (evaluator) and writes
 // summary.json, trace.jsonl, telemetry.csv and tree.txt (DESIGN.md section 4).
+// With a calibration file the skills see the robot through it
+// (CalibratedRobot); a robot with build errors, or a calibrated run, gets
+// `calibration_error` in summary.json (evaluator.hpp: what the skills were
+// given against the drawn build).
 //
 // Defaults (so that `dock6d run missions/dock_and_aggregate.yaml` works from
 // any folder, with the mission anywhere): the world is
@@ -32,8 +36,11 @@ struct MissionRunOptions {
   std::optional<std::uint64_t> seed;  // overrides the scenario's
   std::string noise;                  // overrides the scenario's noise profile
   std::string faults;                 // fault file (missions/faults/)
-  std::string out;                    // results folder (empty: none written)
-  bool video = false;                 // out/video.mp4
+  // calibration.yaml of `dock6d calibrate`: the skills see the robot through
+  // it (app/calibrated_robot.hpp); empty: the nominal camera and chain.
+  std::string calibration;
+  std::string out;     // results folder (empty: none written)
+  bool video = false;  // out/video.mp4
   bool quiet = false;
   double telemetry_period_s = 0.05;
   // Overrides the world file's build_seed (the robot's build errors).

@@ -124,6 +124,24 @@ void write_summary_json(const std::string& path, const RunSummary& s) {
   j["noise_terms"] = terms;
   j["faults_file"] = s.faults_file;
   j["calibration_file"] = s.calibration_file;
+  if (s.calibration_error) {
+    const CalibrationError& e = *s.calibration_error;
+    nlohmann::ordered_json c;
+    c["given"] = e.given;
+    c["camera_mount_deg"] = e.camera_mount_deg;
+    c["camera_mount_mm"] = e.camera_mount_mm;
+    c["joint_offset_max_deg"] = e.joint_offset_max_deg;
+    c["joint_offset_deg"] = e.joint_offset_deg;
+    c["connection_max_mm"] = e.connection_max_mm;
+    c["connection_max_deg"] = e.connection_max_deg;
+    c["fx_px"] = e.fx_px;
+    c["fy_px"] = e.fy_px;
+    c["cx_px"] = e.cx_px;
+    c["cy_px"] = e.cy_px;
+    c["k1"] = e.k1;
+    c["intrinsics_max_px"] = e.intrinsics_max_px;
+    j["calibration_error"] = c;
+  }
   j["dock6d_version"] = s.dock6d_version;
   j["git_commit"] = s.git_commit;
   j["build_type"] = s.build_type;
@@ -186,6 +204,29 @@ RunSummary read_summary_json(const std::string& path) {
   }
   str("faults_file", &s.faults_file);
   str("calibration_file", &s.calibration_file);
+  if (j.contains("calibration_error") && j["calibration_error"].is_object()) {
+    const nlohmann::json& c = j["calibration_error"];
+    CalibrationError e;
+    const auto get = [&](const char* k, double* out) {
+      if (c.contains(k) && c[k].is_number()) *out = c[k].get<double>();
+    };
+    if (c.contains("given") && c["given"].is_string()) e.given = c["given"].get<std::string>();
+    get("camera_mount_deg", &e.camera_mount_deg);
+    get("camera_mount_mm", &e.camera_mount_mm);
+    get("joint_offset_max_deg", &e.joint_offset_max_deg);
+    if (c.contains("joint_offset_deg") && c["joint_offset_deg"].is_array())
+      for (const auto& v : c["joint_offset_deg"])
+        if (v.is_number()) e.joint_offset_deg.push_back(v.get<double>());
+    get("connection_max_mm", &e.connection_max_mm);
+    get("connection_max_deg", &e.connection_max_deg);
+    get("fx_px", &e.fx_px);
+    get("fy_px", &e.fy_px);
+    get("cx_px", &e.cx_px);
+    get("cy_px", &e.cy_px);
+    get("k1", &e.k1);
+    get("intrinsics_max_px", &e.intrinsics_max_px);
+    s.calibration_error = e;
+  }
   str("dock6d_version", &s.dock6d_version);
   str("git_commit", &s.git_commit);
   str("build_type", &s.build_type);

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "app/evaluator.hpp"
+
 namespace dock6d::tools {
 
 // The outcome of one run. status: success | failure | error (the program
@@ -43,6 +45,9 @@ struct RunSummary {
   std::vector<std::pair<std::string, double>> noise_terms;  // its terms by name
   std::string faults_file;                                  // empty: none
   std::string calibration_file;  // empty: none (nominal camera and chain)
+  // What the skills were given against the drawn build (sim runs of a robot
+  // with build errors, or with a calibration file).
+  std::optional<CalibrationError> calibration_error;
   std::string dock6d_version;
   std::string git_commit;
   std::string build_type;

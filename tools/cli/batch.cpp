@@ -1,8 +1,8 @@
 // `dock6d batch MISSION.yaml --scenarios S.yaml [--runs N] [--jobs J] [--out DIR]`:
 // every scenario `runs` times (seeds seed, seed+1, ...), each run a child
 // `dock6d run`, J at a time; writes DIR/results.csv and DIR/summary.md
-// (Table I). Extensions: --world W, --noise PROFILE, --faults F and
-// --build-seed N are passed to every run; --seed-base N draws held-out seeds
+// (Table I). Extensions: --world W, --noise PROFILE, --faults F,
+// --calibration C and --build-seed N are passed to every run; --seed-base N draws held-out seeds
 // (app/batch.hpp).
 #include "app/batch.hpp"
 
@@ -25,6 +25,7 @@ struct BatchArgs {
   std::string world;
   std::string noise;
   std::string faults;
+  std::string calibration;
   std::string build_seed;
   std::vector<std::string> raw;
   std::uint64_t seed_base = 0;
@@ -53,6 +54,8 @@ const dock6d::cli::Command batch_cmd{
       sub.add_option("--noise", a->noise,
                      "Noise profile overriding every scenario's (e.g. hardware_like)");
       sub.add_option("--faults", a->faults, "Fault file passed to every run");
+      sub.add_option("--calibration", a->calibration,
+                     "calibration.yaml passed to every run (the skills use it)");
       sub.add_option("--build-seed", a->build_seed,
                      "Build seed passed to every run (one robot for the whole batch)")
           ->check(dock6d::cli::seed_validator());
@@ -76,6 +79,8 @@ const dock6d::cli::Command batch_cmd{
           o.extra_run_args.insert(o.extra_run_args.end(), {"--noise", a->noise});
         if (!a->faults.empty())
           o.extra_run_args.insert(o.extra_run_args.end(), {"--faults", a->faults});
+        if (!a->calibration.empty())
+          o.extra_run_args.insert(o.extra_run_args.end(), {"--calibration", a->calibration});
         if (!a->build_seed.empty())
           o.extra_run_args.insert(o.extra_run_args.end(), {"--build-seed", a->build_seed});
         o.progress = isatty(STDOUT_FILENO) != 0;
@@ -85,6 +90,7 @@ const dock6d::cli::Command batch_cmd{
                          (a->world.empty() ? "" : " --world " + a->world) +
                          (a->noise.empty() ? "" : " --noise " + a->noise) +
                          (a->faults.empty() ? "" : " --faults " + a->faults) +
+                         (a->calibration.empty() ? "" : " --calibration " + a->calibration) +
                          (o.seed_base ? " --seed-base " + std::to_string(a->seed_base) : "") +
                          (a->build_seed.empty() ? "" : " --build-seed " + a->build_seed);
         return dock6d::tools::batch_main(o);

@@ -70,6 +70,7 @@ int run_mission(const RunArgs& a) {
     o.world = a.world;
     o.scenario = a.scenario;
     o.faults = a.faults;
+    o.calibration = a.calibration;
     o.noise = a.noise;
     o.video = a.video;
     if (a.seed_given) o.seed = a.seed;
@@ -184,7 +185,8 @@ const Command run_cmd{
       sub.add_option("--hardware", a->hardware,
                      "hardware file (default: <mission folder>/hardware/emulated.yaml)");
       sub.add_option("--calibration", a->calibration,
-                     "hardware: a file whose camera: section overrides the nominal intrinsics");
+                     "calibration.yaml of `dock6d calibrate` (sim and hardware): the skills use "
+                     "its intrinsics, camera mount, joint offsets and connections");
       auto* build_seed =
           sub.add_option("--build-seed", a->build_seed,
                          "sim: draws the robot's build errors (overrides the world file's)")
