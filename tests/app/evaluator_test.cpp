@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "world/model/chain_io.hpp"
+
 namespace dock6d::tools {
 namespace {
 
@@ -104,6 +106,87 @@ TEST(Evaluator, ClosestApproachIsReportedWhenNeverDocked) {
   t.snap.target_toppled = true;
   ev.observe();
   EXPECT_EQ(ev.verdict().failure_reason(), "toppled");
+}
+
+// A drawn build: the camera mount 1.5 deg and 3 mm off, joint offsets, a
+// connection error, intrinsics off the nominal ones with a barrel lens.
+struct Build {
+  world::model::Chain nominal =
+      world::model::load_chain(world::model::default_data_path("arm_2modules.yaml"));
+  world::BuildTruth truth;
+  world::CameraIntrinsics camera{.width_px = 640,
+                                 .height_px = 480,
+                                 .fx = 500,
+                                 .fy = 500,
+                                 .cx = 319.5,
+                                 .cy = 239.5,
+                                 .distortion = {0, 0, 0, 0, 0}};
+  Build() {
+    truth.has_errors = true;
+    truth.camera_mount_error.linear() =
+        Eigen::AngleAxisd(1.5 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    truth.camera_mount_error.translation() = Eigen::Vector3d(0.003, 0, 0);
+    truth.camera_in_end_dock = nominal.camera_in_end_dock * truth.camera_mount_error;
+    truth.joint_zero_offsets_rad = {0.01, -0.02, 0, 0, 0.005, 0};
+    truth.connection_errors.assign(2, Eigen::Isometry3d::Identity());
+    truth.connection_errors[1].translation() = Eigen::Vector3d(0, 0.0005, 0);
+    truth.fx = 510;
+    truth.fy = 495;
+    truth.cx = 325.5;
+    truth.cy = 233.5;
+    truth.distortion = {-0.08, 0, 0, 0, 0};
+  }
+  // What a perfect calibration would give the skills.
+  world::model::Chain true_chain() const {
+    world::model::Chain c = nominal;
+    c.camera_in_end_dock = truth.camera_in_end_dock;
+    c.connections[1] = nominal.connections[1] * truth.connection_errors[1];
+    return c;
+  }
+  world::CameraIntrinsics true_camera() const {
+    return {.width_px = 640,
+            .height_px = 480,
+            .fx = truth.fx,
+            .fy = truth.fy,
+            .cx = truth.cx,
+            .cy = truth.cy,
+            .distortion = truth.distortion};
+  }
+};
+
+TEST(CalibrationError, TheNominalModelIsOffByTheDrawnBuild) {
+  const Build b;
+  const CalibrationError e =
+      calibration_error(b.truth, b.nominal, b.nominal, Eigen::VectorXd(), b.camera, false);
+  EXPECT_EQ(e.given, "nominal");
+  EXPECT_NEAR(e.camera_mount_deg, 1.5, 1e-9);
+  EXPECT_NEAR(e.camera_mount_mm, 3.0, 1e-6);
+  ASSERT_EQ(e.joint_offset_deg.size(), 6u);
+  EXPECT_NEAR(e.joint_offset_deg[1], -0.02 * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(e.joint_offset_max_deg, 0.02 * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(e.connection_max_mm, 0.5, 1e-6);
+  EXPECT_NEAR(e.connection_max_deg, 0, 1e-6);
+  EXPECT_DOUBLE_EQ(e.fx_px, -10);
+  EXPECT_DOUBLE_EQ(e.cy_px, 6);
+  EXPECT_DOUBLE_EQ(e.k1, 0.08);
+  // A barrel lens moves the image corners by tens of pixels.
+  EXPECT_GT(e.intrinsics_max_px, 20);
+}
+
+TEST(CalibrationError, ThePerfectCalibrationHasNone) {
+  const Build b;
+  Eigen::VectorXd offsets(6);
+  for (int j = 0; j < 6; ++j) offsets[j] = -b.truth.joint_zero_offsets_rad[std::size_t(j)];
+  const CalibrationError e =
+      calibration_error(b.truth, b.nominal, b.true_chain(), offsets, b.true_camera(), true);
+  EXPECT_EQ(e.given, "calibration");
+  EXPECT_NEAR(e.camera_mount_deg, 0, 1e-6);
+  EXPECT_NEAR(e.camera_mount_mm, 0, 1e-9);
+  EXPECT_NEAR(e.joint_offset_max_deg, 0, 1e-12);
+  EXPECT_NEAR(e.connection_max_mm, 0, 1e-9);
+  EXPECT_DOUBLE_EQ(e.fx_px, 0);
+  EXPECT_DOUBLE_EQ(e.k1, 0);
+  EXPECT_LT(e.intrinsics_max_px, 0.01);
 }
 
 }  // namespace

@@ -68,6 +68,41 @@ TEST(Results, BuildSeedIsWrittenOnlyWhenSet) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Results, CalibrationErrorIsWrittenOnlyWhenMeasuredAndRoundTrips) {
+  const auto dir = std::filesystem::temp_directory_path() / "dock6d_results_calibration_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "summary.json").string();
+  RunSummary s = run("C-1 near", "C-1", "near", 42, "success", "", 10);
+  write_summary_json(path, s);
+  EXPECT_FALSE(read_summary_json(path).calibration_error.has_value());
+  CalibrationError e;
+  e.given = "calibration";
+  e.camera_mount_deg = 0.4;
+  e.camera_mount_mm = 0.18;
+  e.joint_offset_deg = {-1.4, 0.0001, 0.37};
+  e.joint_offset_max_deg = 1.4;
+  e.connection_max_mm = 0.6;
+  e.fx_px = -0.06;
+  e.k1 = -0.0015;
+  e.intrinsics_max_px = 0.15;
+  s.calibration_error = e;
+  s.calibration_file = "cal5.yaml";
+  write_summary_json(path, s);
+  const RunSummary r = read_summary_json(path);
+  ASSERT_TRUE(r.calibration_error.has_value());
+  EXPECT_EQ(r.calibration_error->given, "calibration");
+  EXPECT_DOUBLE_EQ(r.calibration_error->camera_mount_deg, 0.4);
+  EXPECT_DOUBLE_EQ(r.calibration_error->camera_mount_mm, 0.18);
+  EXPECT_EQ(r.calibration_error->joint_offset_deg, e.joint_offset_deg);
+  EXPECT_DOUBLE_EQ(r.calibration_error->joint_offset_max_deg, 1.4);
+  EXPECT_DOUBLE_EQ(r.calibration_error->connection_max_mm, 0.6);
+  EXPECT_DOUBLE_EQ(r.calibration_error->fx_px, -0.06);
+  EXPECT_DOUBLE_EQ(r.calibration_error->k1, -0.0015);
+  EXPECT_DOUBLE_EQ(r.calibration_error->intrinsics_max_px, 0.15);
+  EXPECT_EQ(r.calibration_file, "cal5.yaml");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Results, CsvStartsWithTheContractColumns) {
   EXPECT_EQ(results_csv_header().rfind(
                 "scenario,category,seed,status,failure_reason,sim_time_s,wall_time_s,docked,lifted,"
