@@ -108,12 +108,12 @@ int run_hardware_mission(const HardwareRunOptions& o) {
   // The skills see the robot through the calibration file, when given.
   std::optional<CalibratedRobot> calibrated;
   if (!o.calibration.empty()) {
+    summary.calibration_file = o.calibration;
     try {
       calibrated.emplace(*robot, load_robot_calibration(o.calibration, *robot));
     } catch (const std::exception& e) {
       return fail_input("invalid_calibration", e.what(), 2);
     }
-    summary.calibration_file = o.calibration;
   }
   context.bind(calibrated ? static_cast<world::Robot&>(*calibrated) : *robot, target);
   WallClock clock(*robot);
