@@ -9,6 +9,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "app/calibrated_robot.hpp"
 #include "app/evaluator.hpp"
 #include "app/interrupt_guard.hpp"
 #include "app/mission_run.hpp"
@@ -81,10 +82,6 @@ int run_hardware_mission(const HardwareRunOptions& o) {
         o.hardware.empty()
             ? (fs::path(mission_folder(o.mission)) / "hardware" / "emulated.yaml").string()
             : o.hardware);
-    if (!o.calibration.empty()) {
-      const hw::HardwareSpec cal = hw::load_hardware_file(o.calibration);
-      spec.camera = cal.camera;
-    }
     // The target's data sheet (where its tag and marker are printed) from the world file.
     target = target_info(
         world::sim::load_world_options(o.world.empty() ? default_world_for(o.mission) : o.world)
@@ -112,7 +109,17 @@ int run_hardware_mission(const HardwareRunOptions& o) {
   }
   // The safety envelope (app/safety_envelope.hpp) on this backend too.
   SafetyEnvelope safe(*robot, safety_limits_of(tree));
-  context.bind(safe, target);
+  // The skills see the robot through the calibration file, when given.
+  std::optional<CalibratedRobot> calibrated;
+  if (!o.calibration.empty()) {
+    summary.calibration_file = o.calibration;
+    try {
+      calibrated.emplace(safe, load_robot_calibration(o.calibration, *robot));
+    } catch (const std::exception& e) {
+      return fail_input("invalid_calibration", e.what(), 2);
+    }
+  }
+  context.bind(calibrated ? static_cast<world::Robot&>(*calibrated) : safe, target);
   WallClock clock(*robot);
   tree.set_clock(&clock);
 

@@ -49,6 +49,7 @@ int run_mission(const RunArgs& a) {
     o.mission = a.sim.mission;
     o.world = a.sim.world;
     o.out = a.sim.out;
+    o.calibration = a.sim.calibration;
     return tools::run_hardware_mission(o);
   }
   // A mission with skill nodes runs in the robot world.
@@ -57,9 +58,9 @@ int run_mission(const RunArgs& a) {
   }
   // An executive-only mission drives no robot: a fault plan or a video
   // would be silently ignored.
-  if (!a.faults.empty() || a.video) {
-    std::cerr << "dock6d run: " << a.mission << " uses no robot (no skill node), so "
-              << (a.video ? "--video" : "--faults")
+  if (!a.sim.faults.empty() || a.sim.video) {
+    std::cerr << "dock6d run: " << a.sim.mission << " uses no robot (no skill node), so "
+              << (a.sim.video ? "--video" : "--faults")
               << " has nothing to act on (expected a mission with skill nodes, see dock6d "
                  "nodes)\n";
     return kExitBadInput;
@@ -174,8 +175,9 @@ const Command run_cmd{
                      "hardware: the camera's URL, file or device index");
       sub.add_option("--hardware", a->hardware.hardware,
                      "hardware file (default: <mission folder>/hardware/emulated.yaml)");
-      sub.add_option("--calibration", a->hardware.calibration,
-                     "hardware: a file whose camera: section overrides the nominal intrinsics");
+      sub.add_option("--calibration", a->sim.calibration,
+                     "calibration.yaml of `dock6d calibrate` (sim and hardware): the skills use "
+                     "its intrinsics, camera mount, joint offsets and connections");
       auto* build_seed =
           sub.add_option("--build-seed", a->build_seed,
                          "sim: draws the robot's build errors (overrides the world file's)")
