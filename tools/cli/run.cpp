@@ -78,7 +78,7 @@ int run_mission(const RunArgs& a) {
       std::cerr << "dock6d run: cannot create --out " << a.sim.out << ": " << ec.message() << "\n";
       return kExitBadInput;
     }
-    tools::clear_run_outputs(a.out);  // no older run's files beside this one's
+    tools::clear_run_outputs(a.sim.out);  // no older run's files beside this one's
   }
   const auto wall_s = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
