@@ -227,7 +227,7 @@ TEST_F(ReplayPage, ShowsTheTraceAndTheArmAtTheScrubbedTime) {
     while (std::getline(in, line)) tree_lines += !line.empty();
   }
   EXPECT_EQ(shown.size(), tree_lines);
-  EXPECT_NE(dom.find("<span class=\"params\"> attempts=4</span>"), std::string::npos) << dom;
+  EXPECT_NE(dom.find("<span class=\"params\"> attempts=3</span>"), std::string::npos) << dom;
   EXPECT_GE(running, 3);
   EXPECT_GE(succeeded, 3);
 

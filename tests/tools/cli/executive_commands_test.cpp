@@ -159,7 +159,8 @@ TEST(NodesCommand, ListsTheCodesEachNodeReturnsTheGeneralOnesAndTheConditionKeys
   const Ran r = dock6d("nodes");
   EXPECT_EQ(r.code, 0);
   for (const char* line :
-       {"    fails with: marker_not_found\n",  // search: no longer timeout
+       {"    fails with: marker_not_found, camera_silent, wheel_fault\n",  // search: no longer
+                                                                           // timeout
         "    fails with: dock_miss, timeout\n",
         "    fails with: the value of code\n",  // fail
         "    success_if  \"{entry}\"", "    failure_if  \"{entry}\"",
