@@ -22,11 +22,55 @@
 
 #include "app/interrupt_guard.hpp"
 #include "app/provenance.hpp"
+#include "world/sim/world_options.hpp"
 
 namespace dock6d::tools {
 namespace {
 
 namespace fs = std::filesystem;
+
+// FNV-1a 64 of a file's bytes as 16 hex digits; "" when it cannot be read.
+std::string file_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
+    h ^= static_cast<unsigned char>(*it);
+    h *= 1099511628211ull;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+// The files every run reads when it starts, with their hashes at the batch's
+// start: the mission, the scenario file and the world file (--world among
+// the run options, or the default world). A batch is of one mission: when
+// one of them changes under it (an edit, a checkout, a merge into the
+// working tree), no new run starts, since it would run something else.
+struct InputFile {
+  std::string what, path, hash;
+};
+
+std::vector<InputFile> batch_inputs(const BatchOptions& options) {
+  std::string world = world::sim::default_world_path();
+  for (std::size_t i = 0; i + 1 < options.extra_run_args.size(); ++i)
+    if (options.extra_run_args[i] == "--world") world = options.extra_run_args[i + 1];
+  std::vector<InputFile> files = {{"the mission file", options.mission, ""},
+                                  {"the scenario file", options.scenarios_file, ""},
+                                  {"the world file", world, ""}};
+  for (auto& f : files) f.hash = file_hash(f.path);
+  return files;
+}
+
+// What changed since the start ("" when nothing did).
+std::string changed_input(const std::vector<InputFile>& files) {
+  for (const auto& f : files) {
+    const std::string now = file_hash(f.path);
+    if (now != f.hash)
+      return fmt::format("{} {} changed under the batch (hash {}, now {})", f.what, f.path,
+                         f.hash.empty() ? "none" : f.hash, now.empty() ? "unreadable" : now);
+  }
+  return "";
+}
 
 std::string duration_text(double s) {
   if (!std::isfinite(s) || s < 0) return "--";
@@ -272,10 +316,18 @@ std::vector<RunSummary> run_batch(
   std::size_t next = 0, done = 0;
   bool forwarded = false;
   const int jobs_at_once = std::max(1, options.jobs);
+  const std::vector<InputFile> inputs = batch_inputs(options);
+  std::string changed;  // why no new run starts, when an input changed
 
   while (done < jobs.size()) {
-    while (!interrupt.requested() && next < jobs.size() &&
+    while (!interrupt.requested() && changed.empty() && next < jobs.size() &&
            static_cast<int>(running.size()) < jobs_at_once) {
+      if (changed = changed_input(inputs); !changed.empty()) {
+        std::cerr << "dock6d batch: " << changed
+                  << ": no new run starts (the runs going finish); restore it and run the same "
+                     "command with --resume\n";
+        break;
+      }
       const BatchJob& job = jobs[next];
       std::error_code ec;
       fs::remove_all(job.out_dir, ec);  // a stale summary must not be mistaken for this run's
@@ -319,8 +371,9 @@ std::vector<RunSummary> run_batch(
   }
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     if (!done_flags[i])
-      results[i] =
-          error_summary(options, jobs[i], "interrupted", "not run: the batch was interrupted");
+      results[i] = error_summary(
+          options, jobs[i], "interrupted",
+          changed.empty() ? "not run: the batch was interrupted" : "not run: " + changed);
   }
   return results;
 }
@@ -339,18 +392,6 @@ std::string progress_line(std::size_t done, std::size_t total, int ok, int faile
 }
 
 namespace {
-
-// FNV-1a 64 of a file's bytes as 16 hex digits; "" when it cannot be read.
-std::string file_hash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return "";
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
-    h ^= static_cast<unsigned char>(*it);
-    h *= 1099511628211ull;
-  }
-  return fmt::format("{:016x}", h);
-}
 
 // Writes a file whole or not at all (a temporary renamed into place), so a
 // batch stopped while writing leaves the previous version.

@@ -315,6 +315,41 @@ TEST(BatchShards, ParseAcceptsKOfNAndRefusesTheRest) {
   EXPECT_EQ(why, "'3/2': K must be from 1 to N");
 }
 
+// A batch is of one mission: when the mission or the world file it runs
+// changes under it (an edit, a merge into the working tree), no new run
+// starts, and the runs not started say why (--resume runs them once the file
+// is back).
+TEST_F(BatchRunner, AnInputChangedUnderTheBatchStartsNoNewRun) {
+  std::ofstream(dir_ / "w.yaml") << "world: w\n";
+  for (const std::string file : {"m.yaml", "w.yaml"}) {
+    const std::string out = "changed_" + file;
+    BatchOptions o = options(1, out);
+    o.extra_run_args = {"--world", (dir_ / "w.yaml").string()};
+    const auto jobs = plan_batch(parse_scenario_text(kScenarios, "s.yaml"), o);
+    ASSERT_EQ(jobs.size(), 5u);
+    const std::string before = testing_read(dir_ / file);
+    const auto edit = [&](std::size_t done, std::size_t, const RunSummary&) {
+      if (done == 1) std::ofstream(dir_ / file, std::ios::app) << "# edited\n";
+    };
+    ::testing::internal::CaptureStderr();
+    const std::vector<RunSummary> results = run_batch(jobs, o, edit);
+    const std::string said = ::testing::internal::GetCapturedStderr();
+    std::ofstream(dir_ / file) << before;
+    EXPECT_EQ(ran(out), (std::vector<std::string>{"1"})) << file;
+    ASSERT_EQ(results.size(), 5u);
+    EXPECT_EQ(results[0].status, "success");
+    const std::string what = file == "m.yaml" ? "the mission file " : "the world file ";
+    for (std::size_t i = 1; i < results.size(); ++i) {
+      EXPECT_EQ(results[i].failure_reason, "interrupted") << file << " " << i;
+      EXPECT_NE(results[i].failure_message.find("not run: " + what + (dir_ / file).string() +
+                                                " changed under the batch"),
+                std::string::npos)
+          << results[i].failure_message;
+    }
+    EXPECT_NE(said.find("no new run starts"), std::string::npos) << said;
+  }
+}
+
 TEST_F(BatchRunner, ShardsAreDisjointAndCoverTheBatchRunForRun) {
   const ScenarioFile f = parse_scenario_text(kScenarios, "s.yaml");
   auto o = options(2, "out");
