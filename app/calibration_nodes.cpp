@@ -91,7 +91,8 @@ class SolveCalibration final : public exec::SyncActionNode {
         if (v.has_pivot && v.approach_side != 0)
           w.set_gear_play({.gravity_m_s2 = -9.81 * v.pivot_axis.normalized(),
                            .unloaded_torque_nm = 0.03,
-                           .approach_side = v.approach_side});
+                           .approach_side = v.approach_side,
+                           .approach_against_load = v.approach_against_load});
         for (const auto& view : v.views) w.add_view(view.image, view.joints_rad);
         w.finish();
       }

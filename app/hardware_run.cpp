@@ -110,11 +110,14 @@ int run_hardware_mission(const HardwareRunOptions& o) {
   // The safety envelope (app/safety_envelope.hpp) on this backend too.
   SafetyEnvelope safe(*robot, safety_limits_of(tree));
   // The skills see the robot through the calibration file, when given.
+  // (--calibration, else the mission's `calibration:`).
   std::optional<CalibratedRobot> calibrated;
-  if (!o.calibration.empty()) {
-    summary.calibration_file = o.calibration;
+  const std::string calibration_file =
+      o.calibration.empty() ? tree.calibration_file : o.calibration;
+  if (!calibration_file.empty()) {
+    summary.calibration_file = calibration_file;
     try {
-      calibrated.emplace(safe, load_robot_calibration(o.calibration, *robot));
+      calibrated.emplace(safe, load_robot_calibration(calibration_file, *robot));
     } catch (const std::exception& e) {
       return fail_input("invalid_calibration", e.what(), 2);
     }

@@ -600,9 +600,13 @@ int run_robot_mission(const MissionRunOptions& o) {
     // The safety envelope sits below the skills, above the (faulty) robot:
     // what a fault breaks, the envelope sees as hardware would show it.
     SafetyEnvelope robot(faulty, safety_limits_of(tree));
-    // The skills see the robot through the calibration file, when given.
+    // The skills see the robot through the calibration file, when given
+    // (--calibration, else the mission's `calibration:`).
+    const std::string calibration_file =
+        o.calibration.empty() ? tree.calibration_file : o.calibration;
+    record.summary.calibration_file = calibration_file;
     std::optional<CalibratedRobot> calibrated;
-    if (auto file = load_calibration(o.calibration, robot)) calibrated.emplace(robot, *file);
+    if (auto file = load_calibration(calibration_file, robot)) calibrated.emplace(robot, *file);
     world::Robot& skills_robot = calibrated ? static_cast<world::Robot&>(*calibrated) : robot;
     record.summary.calibration_error =
         given_against_build(*world, skills_robot, calibrated ? &*calibrated : nullptr);

@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace dock6d::tools {
 
@@ -37,5 +38,36 @@ struct SimDatasetOptions {
 // Writes the folder. Throws std::runtime_error (a world file error, a
 // profile without build errors, too few poses that see the board).
 void write_sim_calibration_dataset(const SimDatasetOptions& options);
+
+// `dock6d calibrate check`: a chain calibration.yaml against the drawn build
+// of the simulated robot it was made for (an evaluator: ground truth).
+struct BuildCheckOptions {
+  std::string world;                     // world file; empty: the default
+  std::string noise = "hardware_built";  // the profile the robot was built with
+  std::uint64_t build_seed = 1;
+  std::string calibration;  // the chain calibration.yaml
+  std::string data;         // its dataset folder (the sides of the gear play); may be empty
+};
+
+// Errors (calibrated - true) in the solve's parameterisation: each held
+// joint offset folded into what absorbs it (calibration/README.md,
+// fold_held_offsets), and, with gear play, the half play of a joint whose
+// link rested on the same side s in every view (its play held) part of its
+// offset (s times the sim's half play: the side its load holds it on when
+// docking too).
+struct BuildCheck {
+  double mount_deg = 0, mount_mm = 0;  // camera mount
+  double nominal_mount_deg = 0, nominal_mount_mm = 0;  // the nominal mount, the same way
+  double offset_max_deg = 0;           // worst estimated (not held) joint offset
+  std::vector<double> offset_deg;      // per joint (0 where held)
+  double connection_max_deg = 0, connection_max_mm = 0;  // worst connection
+  double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0, k1 = 0;
+  double intrinsics_max_px = 0;  // evaluator.hpp's intrinsics_max_px
+  double rms_px = 0;
+  std::vector<int> held_joints;  // offsets held by the solve
+};
+// Throws std::runtime_error (files, a profile without build errors) or
+// calibration::DataError.
+BuildCheck check_calibration_against_build(const BuildCheckOptions& options);
 
 }  // namespace dock6d::tools

@@ -183,7 +183,8 @@ Eigen::VectorXd gear_play_sides(const model::Chain& chain, const Eigen::VectorXd
       for (const Mass& ms : masses)
         if (ms.moved_by > k)
           torque += (ms.com - jf.translation()).cross(ms.kg * play.gravity_m_s2).dot(axis);
-      if (std::abs(torque) >= play.unloaded_torque_nm) sides[k] = torque > 0 ? 1 : -1;
+      const double unloaded = play.approach_against_load ? 0.0 : play.unloaded_torque_nm;
+      if (std::abs(torque) > unloaded) sides[k] = torque > 0 ? 1 : -1;
       ++k;
     }
   return sides;

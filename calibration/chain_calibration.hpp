@@ -117,7 +117,8 @@ ChainCalibrationResult calibrate_chain(const world::model::Chain& chain,
 // The side of its gear play each joint's link rests on at joint angles q
 // (+1: ahead of the motor, -1: behind): the sign of the gravity torque on
 // the joint from everything beyond it (the chain's link masses), or
-// play.approach_side where that torque is below play.unloaded_torque_nm.
+// play.approach_side where that torque is below play.unloaded_torque_nm
+// (with play.approach_against_load: where it is exactly 0).
 Eigen::VectorXd gear_play_sides(const world::model::Chain& chain, const Eigen::VectorXd& q,
                                 const GearPlay& play);
 

@@ -95,6 +95,7 @@ GearPlay read_gear_play_file(const std::string& path) {
   if (g.approach_side == 0)
     fail_at(path, f.required("approach_side"),
             "approach_side is 0, expected -1 (poses reached from below) or +1 (from above)");
+  g.approach_against_load = f.flag("approach_against_load", false);
   f.finish();
   return g;
 }
@@ -280,8 +281,8 @@ void DatasetWriter::set_gear_play(const GearPlay& g) {
       "# each joint's half play is estimated, the side from its load or the approach.\n"
       "gravity_m_s2: " +
           yaml_numbers(g.gravity_m_s2.data(), 3) +
-          fmt::format("\nunloaded_torque_nm: {:.17g}\napproach_side: {}\n", g.unloaded_torque_nm,
-                      g.approach_side));
+          fmt::format("\nunloaded_torque_nm: {:.17g}\napproach_side: {}\napproach_against_load: {}\n",
+                      g.unloaded_torque_nm, g.approach_side, g.approach_against_load));
 }
 
 void DatasetWriter::finish() {

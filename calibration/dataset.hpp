@@ -73,6 +73,13 @@ struct GearPlay {
   double unloaded_torque_nm = 0.03;           // below this the load does not move the link
   int approach_side = -1;  // -1: every pose reached from below (the link trails: link = motor -
                            // play), +1: from above
+  // Every joint reached moving against its gravity load (lifting it): the
+  // motor pushes the link up onto the flank the load then rests it on, so
+  // the side is the load's whatever its size (a load near the bearing
+  // friction, which the fixed approach leaves anywhere in the play, and
+  // a load too small to move the link alike); approach_side only where
+  // the load is exactly 0.
+  bool approach_against_load = false;
 };
 
 struct Dataset {

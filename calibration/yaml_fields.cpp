@@ -56,6 +56,12 @@ YAML::Node Fields::optional(const std::string& key) {
   return translated([&] { return reader_->node(key); });
 }
 
+bool Fields::flag(const std::string& key, bool absent) {
+  const YAML::Node n = optional(key);
+  if (!n.IsDefined()) return absent;
+  return translated([&] { return io::read_bool(n, file_, key); });
+}
+
 double scalar_number(const YAML::Node& n, const std::string& file, const std::string& what) {
   return translated([&] { return io::read_number(n, file, what); });
 }

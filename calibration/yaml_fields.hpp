@@ -41,6 +41,8 @@ class Fields {
   double number(const std::string& key, double min = -1e300, double max = 1e300);
   int integer(const std::string& key, int min = -2147483647, int max = 2147483647);
   std::string text(const std::string& key);
+  // An optional true/false key (`absent` when it is not there).
+  bool flag(const std::string& key, bool absent);
   // A flow or block sequence of exactly `count` numbers (any count if < 0).
   std::vector<double> numbers(const std::string& key, int count);
   // A required sequence (of anything); fails if empty when non_empty.

@@ -233,7 +233,8 @@ class Loader {
       return nullptr;
     }
     static const std::vector<std::string> kKeys = {
-        "mission", "description", "blackboard", "tree", "tick_period_s", "max_time_s", "safety"};
+        "mission",    "description", "blackboard", "tree", "tick_period_s", "max_time_s",
+        "safety",     "calibration"};
     YAML::Node tree_yaml = undefined(), blackboard = undefined();
     bool have_mission = false;
     std::set<std::string> seen;
@@ -262,6 +263,8 @@ class Loader {
         tree_yaml = v;
       } else if (key == "safety") {
         load_safety(v, km, s, tree);
+      } else if (key == "calibration") {
+        load_calibration(v, km, s, depth, tree);
       } else if (key == "tick_period_s" || key == "max_time_s") {
         double d = 0;
         if (!ValueTraits<double>::parse(v, d) || d <= 0) {
@@ -285,6 +288,35 @@ class Loader {
     auto root = build(tree_yaml, s, path_prefix, "", depth, mark(doc, top));
     check_reads(s);
     return root;
+  }
+
+  // calibration: FILE, relative to the mission file: it must be readable
+  // (what is in it the run checks); only in the top-level mission file.
+  void load_calibration(const YAML::Node& v, const YAML::Mark& km, Scope& s, int depth,
+                        Tree* tree) {
+    if (!v.IsScalar() || v.Scalar().empty()) {
+      error(s, mark(v, km),
+            fmt::format("calibration: must be a file name, got {} (expected the calibration.yaml "
+                        "of `dock6d calibrate chain`, relative to this file)",
+                        describe(v)));
+      return;
+    }
+    if (depth > 0) {
+      error(s, km,
+            "calibration: in a subtree file (expected it in the top-level mission file only)");
+      return;
+    }
+    const fs::path file(v.Scalar());
+    const std::string resolved =
+        (file.is_absolute() ? file : s.dir / file).lexically_normal().string();
+    if (!options_.read_file(resolved)) {
+      error(s, mark(v, km),
+            fmt::format("cannot read calibration file '{}' (expected a calibration.yaml, "
+                        "relative to {})",
+                        resolved, s.file));
+      return;
+    }
+    if (tree) tree->calibration_file = resolved;
   }
 
   // safety: {limit: number, ...}: the robot's safety limits this mission

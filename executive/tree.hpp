@@ -47,6 +47,10 @@ class Tree {
   // From `safety:`: the robot's safety limits the mission sets, by name
   // (the run that drives a robot reads them; the executive only keeps them).
   std::map<std::string, double> safety_limits;
+  // From `calibration:`: the calibration file the skills see the robot
+  // through, resolved against the mission file's folder (empty: none; the
+  // run reads it, and its --calibration overrides it).
+  std::string calibration_file;
 
   void set_root(std::unique_ptr<Node> root) { root_ = std::move(root); }
   void set_mission(std::string mission) { mission_ = std::move(mission); }

@@ -35,6 +35,9 @@ struct CalibrationViews {
   // Every pose was reached from below (-1) or above (+1) in every joint; 0:
   // either (the side of a joint's gear play is then not known).
   int approach_side = 0;
+  // Every joint at every pose was reached moving against its gravity load
+  // (the nominal chain's), approach_side only where that load is 0.
+  bool approach_against_load = false;
   // The spread of the views' camera rotations about the board's two in-plane
   // axes (deg, the standard deviation along the weaker and the stronger of
   // the two directions), as planned on the nominal model.

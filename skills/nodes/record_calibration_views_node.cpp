@@ -13,6 +13,7 @@
 #include <limits>
 #include <random>
 
+#include "skills/docking/reach_path.hpp"
 #include "skills/nodes/all_nodes.hpp"
 #include "skills/nodes/calibration_views.hpp"
 #include "skills/nodes/robot_action.hpp"
@@ -53,6 +54,7 @@ class RecordCalibrationViews final : public ArmAction {
     double min_spread_deg = 6;
     double settle_s = 2.0;
     double approach_rad = 0.03;
+    bool approach_against_load = true;
     double average_s = 1.5;
     double speed_rad_s = 0.3;
     double stall_s = 4.0;
@@ -101,10 +103,15 @@ class RecordCalibrationViews final : public ArmAction {
                    "to rest)",
                    at_least(0))
             .param("approach_rad", &O::approach_rad,
-                   "reach every pose from this far below in every joint, so that a joint its "
-                   "load does not hold on one side of its gear play rests on the same side at "
-                   "every pose",
+                   "reach every pose from this far away in every joint (below, or see "
+                   "approach_against_load), so that each joint's link rests on a side of its "
+                   "gear play the solve can tell",
                    at_least(0))
+            .param("approach_against_load", &O::approach_against_load,
+                   "reach each joint moving against its gravity load (the nominal chain's link "
+                   "masses) instead of from below: the motor lifts the link onto the flank the "
+                   "load then rests it on, so every joint's side of its play is its load's, "
+                   "however small the load")
             .param("average_s", &O::average_s,
                    "average the encoders this long (every tick) while the arm stands", at_least(0))
             .param("speed_rad_s", &O::speed_rad_s, "joint speed (largest joint)", above(0))
@@ -133,6 +140,7 @@ class RecordCalibrationViews final : public ArmAction {
     result_.pivot_point_m = rig.pivot_point;
     result_.pivot_axis = rig.pivot_axis;
     result_.approach_side = o_.approach_rad > 0 ? -1 : 0;
+    result_.approach_against_load = o_.approach_rad > 0 && o_.approach_against_load;
     vision::TagDetectorOptions d;
     d.tag_size_m = o_.tag_size_m;
     d.refine_photometric = false;  // it would use the very intrinsics being calibrated
@@ -355,18 +363,33 @@ class RecordCalibrationViews final : public ArmAction {
         }
       done[best] = true;
       std::vector<Eigen::VectorXd> way;
-      const Eigen::VectorXd below =
-          chosen[best] - Eigen::VectorXd::Constant(chosen[best].size(), o_.approach_rad);
-      if (!joint_line(at, below, clear, way)) {
+      const Eigen::VectorXd start = approach_start(kin, chosen[best]);
+      if (!joint_line(at, start, clear, way)) {
         way.clear();
         joint_line(at, q0, clear, way);
-        joint_line(q0, below, clear, way);
+        joint_line(q0, start, clear, way);
       }
-      if (o_.approach_rad > 0) joint_line(below, chosen[best], clear, way);
+      if (o_.approach_rad > 0) joint_line(start, chosen[best], clear, way);
       plan_.push_back(std::move(way));
       at = chosen[best];
     }
     return Status::kRunning;
+  }
+
+  // Where the last straight move to pose q starts: approach_rad below q in
+  // every joint, or, with approach_against_load, on the side of each joint
+  // its gravity load pulls towards (the move then lifts the load: a
+  // positive load torque pushes the link ahead of the motor, where the
+  // motor moving down leaves it). The solve's sides (gear_play_sides)
+  // follow the same rule on the same nominal chain.
+  Eigen::VectorXd approach_start(const ChainKinematics& kin, const Eigen::VectorXd& q) const {
+    Eigen::VectorXd side = Eigen::VectorXd::Constant(q.size(), -1.0);
+    if (o_.approach_against_load) {
+      const Eigen::VectorXd tau = docking::gravity_torques(kin, ctx_.robot().chain(), q);
+      for (int j = 0; j < q.size(); ++j)
+        if (tau[j] != 0) side[j] = tau[j] > 0 ? 1 : -1;
+    }
+    return q + o_.approach_rad * side;
   }
 
   // Appends the straight joint line from `from` (excluded) to `to`, a

@@ -11,8 +11,16 @@
     {"unknown_top_key",
      "mission: t\ntre:\n  wait: {duration_s: 1}\n",
      {"bad.yaml:2:1: unknown key 'tre' in a mission file (expected one of: mission, description, "
-      "blackboard, tree, tick_period_s, max_time_s, safety; did you mean 'tree'?)",
+      "blackboard, tree, tick_period_s, max_time_s, safety, calibration; did you mean 'tree'?)",
       "bad.yaml:1:1: missing key 'tree' (expected tree: with the root node)"}},
+    {"calibration_not_a_file_name",
+     "mission: t\ncalibration: [a]\ntree:\n  wait: {duration_s: 1}\n",
+     {"bad.yaml:2:14: calibration: must be a file name, got a list (expected the calibration.yaml "
+      "of `dock6d calibrate chain`, relative to this file)"}},
+    {"calibration_file_missing",
+     "mission: t\ncalibration: no_such_calibration.yaml\ntree:\n  wait: {duration_s: 1}\n",
+     {"bad.yaml:2:14: cannot read calibration file 'no_such_calibration.yaml' (expected a "
+      "calibration.yaml, relative to bad.yaml)"}},
     {"unknown_type_did_you_mean",
      "mission: t\ntree:\n  sequense:\n    - wait: {duration_s: 1}\n",
      {"bad.yaml:3:3: unknown node type 'sequense' (expected a registered node type; did you mean "

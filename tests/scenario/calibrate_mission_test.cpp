@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "app/mission_run.hpp"
 #include "calibration/calibration_file.hpp"
@@ -163,6 +164,77 @@ TEST_F(CalibrateMission, DatasetResolvesOfflineToTheSameResult) {
   EXPECT_LT((a.joint_offsets_rad - b.joint_offsets_rad).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_NEAR(a.rms_px, b.rms_px, 1e-9);
   EXPECT_NEAR(a.intrinsics.fx, b.intrinsics.fx, 1e-6);
+}
+
+// A mission that names a calibration file (relative to itself) and waits.
+fs::path write_mission_with_calibration(const fs::path& dir, const std::string& calibration) {
+  fs::create_directories(dir);
+  const fs::path mission = dir / "wait.yaml";
+  std::ofstream(mission) << "mission: wait-calibrated\ncalibration: " << calibration
+                         << "\ntree:\n  wait: {duration_s: 0.2}\n";
+  return mission;
+}
+
+nlohmann::json run_wait(const fs::path& mission, const std::string& calibration_flag,
+                        const fs::path& out, int* exit_code) {
+  tools::MissionRunOptions o;
+  o.mission = mission.string();
+  o.world = source("missions/worlds/calibration_board.yaml");
+  o.scenario = source("missions/scenarios/calibration.yaml#calibration");
+  o.build_seed = kBuildSeed;
+  o.calibration = calibration_flag;
+  o.out = out.string();
+  o.quiet = true;
+  *exit_code = tools::run_robot_mission(o);
+  return nlohmann::json::parse(testing::read_text(out / "summary.json"));
+}
+
+TEST_F(CalibrateMission, TheMissionsCalibrationKeyIsUsedAndTheFlagOverridesIt) {
+  ASSERT_EQ(exit_code_, 0);
+  const fs::path dir = testing::scratch_path("calibrate_mission", "key");
+  fs::create_directories(dir / "cal");
+  {
+    // The run's calibration with the camera mount moved 10 mm along x (the
+    // 4th number of ee_T_camera), so that which file a run used shows.
+    std::string text = testing::read_text(*out_ / "calibration.yaml");
+    const std::size_t at = text.find("ee_T_camera: [");
+    ASSERT_NE(at, std::string::npos);
+    std::size_t p = at + 14;
+    for (int i = 0; i < 3; ++i) p = text.find(',', p) + 1;
+    const std::size_t end = text.find(',', p);
+    text.replace(p, end - p, fmt::format(" {:.17g}", std::stod(text.substr(p, end - p)) + 0.01));
+    std::ofstream(dir / "cal" / "mine.yaml") << text;
+  }
+  const fs::path mission = write_mission_with_calibration(dir / "missions", "../cal/mine.yaml");
+  int code = -1;
+  // From another working directory: the key is resolved against the mission's folder.
+  const fs::path cwd = fs::current_path();
+  fs::current_path(fs::temp_directory_path());
+  const nlohmann::json keyed = run_wait(mission, "", dir / "out_key", &code);
+  fs::current_path(cwd);
+  EXPECT_EQ(code, 0) << keyed.dump();
+  EXPECT_EQ(keyed["calibration_file"], (dir / "missions" / ".." / "cal" / "mine.yaml").lexically_normal().string());
+  EXPECT_EQ(keyed["calibration_error"]["given"], "calibration");
+  EXPECT_GT(keyed["calibration_error"]["camera_mount_mm"].get<double>(), 7.0);
+  // --calibration wins over the key: the run's own file, mount within 4 mm.
+  const nlohmann::json flagged =
+      run_wait(mission, (*out_ / "calibration.yaml").string(), dir / "out_flag", &code);
+  EXPECT_EQ(code, 0);
+  EXPECT_EQ(flagged["calibration_file"], (*out_ / "calibration.yaml").string());
+  EXPECT_LT(flagged["calibration_error"]["camera_mount_mm"].get<double>(), 4.0);
+}
+
+TEST(CalibrateMissionInput, AMissingCalibrationFileIsABadMissionAtItsKey) {
+  const fs::path dir = testing::scratch_path("calibrate_mission", "missing_key");
+  const fs::path mission = write_mission_with_calibration(dir, "nowhere.yaml");
+  int code = -1;
+  const nlohmann::json s = run_wait(mission, "", dir / "out", &code);
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(s["failure_reason"], "invalid_mission");
+  EXPECT_NE(s["failure_message"].get<std::string>().find(mission.string() +
+                                                           ":2:14: cannot read calibration file"),
+            std::string::npos)
+      << s["failure_message"];
 }
 
 TEST(CalibrateMissionInput, WithoutOutTheSolveFailsWithTheReason) {

@@ -2,6 +2,11 @@
 // [--views V] [--seed S]`: a chain calibration dataset of the simulated robot
 // as built (app/sim_calibration_dataset.hpp), for `dock6d calibrate chain`.
 // Exit 0 written, 2 bad input.
+// `dock6d calibrate check --calibration FILE --build-seed N [--data DIR]
+// [--world W] [--noise P]`: that robot's chain calibration against its drawn
+// build (ground truth, an evaluator), one line of figures. Exit 0, 2 bad input.
+#include <fmt/format.h>
+
 #include <iostream>
 #include <memory>
 
@@ -36,6 +41,41 @@ const Command sim_dataset_cmd{
         }
         std::cout << "wrote " << o->views << " views of build seed " << o->build_seed << " to "
                   << o->out << "\n";
+        return kExitSuccess;
+      };
+    }};
+
+const Command check_cmd{
+    "calibrate check",
+    "A chain calibration of the simulated robot of a build seed against its drawn build",
+    [](CLI::App& sub) {
+      auto o = std::make_shared<tools::BuildCheckOptions>();
+      sub.add_option("--calibration", o->calibration, "the chain calibration.yaml")->required();
+      sub.add_option("--build-seed", o->build_seed, "the robot it was made for")
+          ->check(seed_validator())
+          ->required();
+      sub.add_option("--data", o->data,
+                     "its dataset folder (with gear play: which joints rested on one side)");
+      sub.add_option("--world", o->world, "world file (default: the default world)");
+      sub.add_option("--noise", o->noise, "noise profile the robot was built with (default "
+                                          "hardware_built)");
+      return [o] {
+        try {
+          const tools::BuildCheck c = tools::check_calibration_against_build(*o);
+          std::string held;
+          for (int j : c.held_joints) held += (held.empty() ? "" : ",") + std::to_string(j);
+          std::cout << fmt::format(
+              "build seed {}: camera mount {:.3f} deg {:.3f} mm (nominal {:.3f} deg {:.3f} mm), "
+              "worst joint offset {:.3f} deg (held {}), worst connection {:.3f} mm {:.3f} deg, "
+              "fx {:+.2f} fy {:+.2f} cx {:+.2f} cy {:+.2f} px k1 {:+.4f} (max {:.2f} px), rms "
+              "{:.3f} px\n",
+              o->build_seed, c.mount_deg, c.mount_mm, c.nominal_mount_deg, c.nominal_mount_mm,
+              c.offset_max_deg, held, c.connection_max_mm, c.connection_max_deg, c.fx_px, c.fy_px,
+              c.cx_px, c.cy_px, c.k1, c.intrinsics_max_px, c.rms_px);
+        } catch (const std::exception& e) {
+          std::cerr << "dock6d calibrate check: " << e.what() << "\n";
+          return kExitBadInput;
+        }
         return kExitSuccess;
       };
     }};
