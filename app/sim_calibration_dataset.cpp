@@ -30,7 +30,8 @@ struct BuiltRobot {
 BuiltRobot built_robot(const std::string& world_file, const std::string& noise,
                        std::uint64_t build_seed, const char* command) {
   BuiltRobot r;
-  r.options = world::sim::load_world_options(world_file.empty() ? default_world_for("") : world_file);
+  r.options =
+      world::sim::load_world_options(world_file.empty() ? default_world_for("") : world_file);
   r.options.noise = world::sim::noise_profile(r.options, noise);
   if (!r.options.noise.has_build_errors())
     throw std::runtime_error(std::string(command) + ": noise profile '" + noise +
@@ -41,8 +42,8 @@ BuiltRobot built_robot(const std::string& world_file, const std::string& noise,
   calibration::ChainTruth& truth = r.truth;
   truth.chain = world->chain();
   truth.chain.camera_in_end_dock = r.build.camera_in_end_dock;
-  for (std::size_t m = 1; m < truth.chain.connections.size() && m < r.build.connection_errors.size();
-       ++m)
+  for (std::size_t m = 1;
+       m < truth.chain.connections.size() && m < r.build.connection_errors.size(); ++m)
     truth.chain.connections[m] = truth.chain.connections[m] * r.build.connection_errors[m];
   truth.joint_offsets_rad = Eigen::VectorXd::Zero(truth.chain.dof());
   for (std::size_t j = 0; j < r.build.joint_zero_offsets_rad.size(); ++j)
@@ -72,7 +73,8 @@ BuildCheck check_calibration_against_build(const BuildCheckOptions& o) {
     const calibration::Dataset d =
         calibration::read_dataset(o.data, calibration::PoseKind::kJoints);
     if (d.gear_play) {
-      Eigen::VectorXd lo = Eigen::VectorXd::Constant(dof, 2), hi = Eigen::VectorXd::Constant(dof, -2);
+      Eigen::VectorXd lo = Eigen::VectorXd::Constant(dof, 2),
+                      hi = Eigen::VectorXd::Constant(dof, -2);
       for (const auto& p : d.poses) {
         const Eigen::VectorXd s = calibration::gear_play_sides(nominal, p.joints_rad, *d.gear_play);
         lo = lo.cwiseMin(s);
@@ -91,19 +93,20 @@ BuildCheck check_calibration_against_build(const BuildCheckOptions& o) {
   out.nominal_mount_mm = calibration::translation_error_m(nominal.camera_in_end_dock, mount) * 1e3;
   for (int j = 0; j < dof; ++j) {
     const bool held = c.joint_offsets_rad[j] == 0;
-    out.offset_deg.push_back(held ? 0.0 : (c.joint_offsets_rad[j] - eq.joint_offsets_rad[j]) / kDeg);
+    out.offset_deg.push_back(held ? 0.0
+                                  : (c.joint_offsets_rad[j] - eq.joint_offsets_rad[j]) / kDeg);
     out.offset_max_deg = std::max(out.offset_max_deg, std::abs(out.offset_deg.back()));
   }
   for (std::size_t m = 1; m < nominal.connections.size() && m < c.connections.size(); ++m) {
-    out.connection_max_deg = std::max(
-        out.connection_max_deg,
-        calibration::rotation_error_rad(c.connections[m], eq.chain.connections[m]) / kDeg);
-    out.connection_max_mm = std::max(
-        out.connection_max_mm,
-        calibration::translation_error_m(c.connections[m], eq.chain.connections[m]) * 1e3);
+    out.connection_max_deg =
+        std::max(out.connection_max_deg,
+                 calibration::rotation_error_rad(c.connections[m], eq.chain.connections[m]) / kDeg);
+    out.connection_max_mm =
+        std::max(out.connection_max_mm,
+                 calibration::translation_error_m(c.connections[m], eq.chain.connections[m]) * 1e3);
   }
-  const CalibrationError ie = calibration_error(r.build, nominal, nominal,
-                                                Eigen::VectorXd::Zero(dof), c.intrinsics, true);
+  const CalibrationError ie =
+      calibration_error(r.build, nominal, nominal, Eigen::VectorXd::Zero(dof), c.intrinsics, true);
   out.fx_px = ie.fx_px;
   out.fy_px = ie.fy_px;
   out.cx_px = ie.cx_px;

@@ -281,8 +281,9 @@ void DatasetWriter::set_gear_play(const GearPlay& g) {
       "# each joint's half play is estimated, the side from its load or the approach.\n"
       "gravity_m_s2: " +
           yaml_numbers(g.gravity_m_s2.data(), 3) +
-          fmt::format("\nunloaded_torque_nm: {:.17g}\napproach_side: {}\napproach_against_load: {}\n",
-                      g.unloaded_torque_nm, g.approach_side, g.approach_against_load));
+          fmt::format(
+              "\nunloaded_torque_nm: {:.17g}\napproach_side: {}\napproach_against_load: {}\n",
+              g.unloaded_torque_nm, g.approach_side, g.approach_against_load));
 }
 
 void DatasetWriter::finish() {

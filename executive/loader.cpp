@@ -232,9 +232,9 @@ class Loader {
                         describe(doc)));
       return nullptr;
     }
-    static const std::vector<std::string> kKeys = {
-        "mission",    "description", "blackboard", "tree", "tick_period_s", "max_time_s",
-        "safety",     "calibration"};
+    static const std::vector<std::string> kKeys = {"mission", "description",   "blackboard",
+                                                   "tree",    "tick_period_s", "max_time_s",
+                                                   "safety",  "calibration"};
     YAML::Node tree_yaml = undefined(), blackboard = undefined();
     bool have_mission = false;
     std::set<std::string> seen;

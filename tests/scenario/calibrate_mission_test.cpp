@@ -213,7 +213,8 @@ TEST_F(CalibrateMission, TheMissionsCalibrationKeyIsUsedAndTheFlagOverridesIt) {
   const nlohmann::json keyed = run_wait(mission, "", dir / "out_key", &code);
   fs::current_path(cwd);
   EXPECT_EQ(code, 0) << keyed.dump();
-  EXPECT_EQ(keyed["calibration_file"], (dir / "missions" / ".." / "cal" / "mine.yaml").lexically_normal().string());
+  EXPECT_EQ(keyed["calibration_file"],
+            (dir / "missions" / ".." / "cal" / "mine.yaml").lexically_normal().string());
   EXPECT_EQ(keyed["calibration_error"]["given"], "calibration");
   EXPECT_GT(keyed["calibration_error"]["camera_mount_mm"].get<double>(), 7.0);
   // --calibration wins over the key: the run's own file, mount within 4 mm.
@@ -232,7 +233,7 @@ TEST(CalibrateMissionInput, AMissingCalibrationFileIsABadMissionAtItsKey) {
   EXPECT_EQ(code, 2);
   EXPECT_EQ(s["failure_reason"], "invalid_mission");
   EXPECT_NE(s["failure_message"].get<std::string>().find(mission.string() +
-                                                           ":2:14: cannot read calibration file"),
+                                                         ":2:14: cannot read calibration file"),
             std::string::npos)
       << s["failure_message"];
 }

@@ -57,8 +57,9 @@ const Command check_cmd{
       sub.add_option("--data", o->data,
                      "its dataset folder (with gear play: which joints rested on one side)");
       sub.add_option("--world", o->world, "world file (default: the default world)");
-      sub.add_option("--noise", o->noise, "noise profile the robot was built with (default "
-                                          "hardware_built)");
+      sub.add_option("--noise", o->noise,
+                     "noise profile the robot was built with (default "
+                     "hardware_built)");
       return [o] {
         try {
           const tools::BuildCheck c = tools::check_calibration_against_build(*o);
