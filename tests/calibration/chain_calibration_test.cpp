@@ -142,5 +142,27 @@ TEST(ChainCalibration, FoldedTruthGivesTheSameCameraPoses) {
   EXPECT_THROW(fold_held_offsets(c.truth, {1}), std::invalid_argument);
 }
 
+TEST(GearPlaySides, AgainstTheLoadTheSideIsTheLoadsWhateverItsSize) {
+  // A pose of the calibration mission (build seed 3) where m1.roll's
+  // gravity torque is +0.011 N m: below unloaded_torque_nm the fixed
+  // approach decides (-1), reached against the load its sign does (+1).
+  const auto chain = world::model::load_chain(data_file("arm_2modules.yaml"));
+  Eigen::VectorXd q(6);
+  q << -0.66375, -0.03864, 1.06269, 0.79886, -0.10821, -1.52633;
+  GearPlay play;
+  play.unloaded_torque_nm = 0.03;
+  play.approach_side = -1;
+  const Eigen::VectorXd fixed = gear_play_sides(chain, q, play);
+  play.approach_against_load = true;
+  const Eigen::VectorXd lifted = gear_play_sides(chain, q, play);
+  EXPECT_EQ(fixed[1], -1);
+  EXPECT_EQ(lifted[1], +1);
+  EXPECT_EQ(fixed[0], lifted[0]);  // loaded far above the threshold: the same either way
+  EXPECT_EQ(fixed[2], lifted[2]);
+  // No gravity: no load, the approach side everywhere.
+  play.gravity_m_s2.setZero();
+  EXPECT_EQ(gear_play_sides(chain, q, play), Eigen::VectorXd::Constant(6, -1.0));
+}
+
 }  // namespace
 }  // namespace dock6d::calibration
