@@ -126,13 +126,14 @@ TEST_F(CalibrateMission, RecoversTheDrawnBuild) {
   const Figures f = compare(*out_, "calibration");
   EXPECT_EQ(f.held, (std::vector<int>{0, 2, 3, 5}));  // calibration/README.md, what the solve holds
   // What it reaches with the servos' gear play (0.5 deg; docs/results.md):
-  // short of the issue's 0.1 deg / 0.5 mm, but the mount's error a third of
-  // the nominal model's.
-  EXPECT_LT(f.mount_deg, 1.0);
+  // every joint reached against its load, so the side of each joint's play
+  // is known (0.045 deg, 0.76 mm, rolls 0.046 deg, 0.22 px on this build;
+  // with the fixed approach from below 0.6 deg, 2.7 mm, 0.7 deg, 1.05 px).
+  EXPECT_LT(f.mount_deg, 0.15);
   EXPECT_LT(f.mount_deg, 0.5 * f.nominal_mount_deg);
-  EXPECT_LT(f.mount_mm, 4.0);
-  EXPECT_LT(f.offset_deg, 1.5);
-  EXPECT_LT(f.rms_px, 1.5);
+  EXPECT_LT(f.mount_mm, 1.5);
+  EXPECT_LT(f.offset_deg, 0.15);
+  EXPECT_LT(f.rms_px, 0.4);
 }
 
 TEST(CalibrateMissionWithoutGearPlay, MeetsTheIssueTargets) {
