@@ -105,11 +105,12 @@ class BlobTracker {
   // OpenCV's BGR -> HSV conversion: the same answer as cv::inRange on
   // cv::cvtColor(COLOR_BGR2HSV) for every colour.
   bool is_green(int b, int g, int r) const;
+  // The green mask (255 / 0, CV_8UC1) of `bgr` sampled every `ds` pixels
+  // (nearest neighbour, as cv::resize with INTER_NEAREST picks them): the
+  // first step of track(), is_green's answer for every sampled pixel.
+  void green_mask(const cv::Mat& bgr, cv::Mat& mask, int ds) const;
 
  private:
-  // The green mask of bgr sampled every ds pixels (nearest neighbour).
-  void threshold(const cv::Mat& bgr, cv::Mat& mask, int ds) const;
-
   BlobTrackerOptions options_;
   cv::Mat open_kernel_, close_kernel_;
   // Scratch buffers reused between frames.

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <opencv2/imgproc.hpp>
@@ -209,6 +210,58 @@ TEST(BlobTracker, EveryColourThresholdsAsOpenCvHsv) {
     }
     EXPECT_EQ(differ, 0);
     EXPECT_GT(green, 100000);  // the test sees green colours
+  }
+}
+
+// The vectorised mask (a division-free prefilter, then the exact test) is
+// is_green's answer for every colour, with thresholds at the edges of the
+// prefilter's hue cases, at downsampling 1 and 2 (all four sampling phases
+// of the all-colour image, so every colour is sampled) and 3.
+TEST(BlobTracker, GreenMaskIsIsGreenForEveryColour) {
+  cv::Mat all(4096, 4096, CV_8UC3);
+  for (int i = 0; i < 1 << 24; ++i)
+    all.at<cv::Vec3b>(i >> 12, i & 4095) = cv::Vec3b(i & 255, (i >> 8) & 255, i >> 16);
+  using O = BlobTrackerOptions;
+  const std::vector<O> options = {
+      O{},
+      O{.hue_min = 0, .hue_max = 179, .saturation_min = 1, .value_min = 1},
+      O{.hue_min = 0, .hue_max = 30, .saturation_min = 0, .value_min = 0},
+      O{.hue_min = 150, .hue_max = 179, .saturation_min = 200, .value_min = 30},
+      O{.hue_min = 30, .hue_max = 30, .saturation_min = 2, .value_min = 2},
+      O{.hue_min = 90, .hue_max = 90, .saturation_min = 255, .value_min = 0},
+      O{.hue_min = 89, .hue_max = 151, .saturation_min = 128, .value_min = 255},
+      O{.hue_min = 31, .hue_max = 149, .saturation_min = 110, .value_min = 80},
+  };
+  cv::Mat mask;
+  for (std::size_t k = 0; k < options.size(); ++k) {
+    const BlobTracker t(options[k]);
+    std::vector<std::pair<int, cv::Point>> runs = {{1, {0, 0}}, {3, {0, 0}}};
+    if (k < 3) {
+      for (const cv::Point phase :
+           {cv::Point(0, 0), cv::Point(1, 0), cv::Point(0, 1), cv::Point(1, 1)})
+        runs.emplace_back(2, phase);
+    }
+    for (const auto& [ds, at] : runs) {
+      // An odd width leaves a scalar tail on every row.
+      const cv::Mat img = all(cv::Rect(at.x, at.y, 4096 - at.x - (ds == 1 ? 3 : 0), 4096 - at.y));
+      t.green_mask(img, mask, ds);
+      // cv::resize's size: rounded.
+      ASSERT_EQ(mask.size(),
+                cv::Size(cvRound(img.cols / double(ds)), cvRound(img.rows / double(ds))));
+      int differ = 0, green = 0;
+      for (int y = 0; y < mask.rows; ++y)
+        for (int x = 0; x < mask.cols; ++x) {
+          const cv::Vec3b& p =
+              img.at<cv::Vec3b>(std::min(y * ds, img.rows - 1), std::min(x * ds, img.cols - 1));
+          const bool want = t.is_green(p[0], p[1], p[2]);
+          green += want;
+          differ += want != (mask.at<std::uint8_t>(y, x) == 255);
+        }
+      EXPECT_EQ(differ, 0) << "options " << k << ", downsample " << ds << " at " << at;
+      if (ds == 1) {
+        EXPECT_GT(green, 0) << "options " << k;  // the test sees green colours
+      }
+    }
   }
 }
 
