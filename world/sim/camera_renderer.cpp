@@ -93,17 +93,25 @@ void add_face(std::vector<Poly>& polys, const Eigen::Isometry3d& cam_from_table,
 // (it widens both to int, adds and saturates), without its conversions to
 // and from 32-bit buffers. Eight values at a time: a saturating 16-bit add
 // then a saturating pack gives the same clamp (the bank's values are a few
-// grey levels).
+// grey levels). The bank is CV_8SC3 when its values fit (half the memory
+// read a frame) or CV_16SC3.
+template <class Noise>
 void add_saturated(cv::Mat& img, const cv::Mat& bank, int x0, int y0) {
   const int n = img.cols * img.channels();
   for (int y = 0; y < img.rows; ++y) {
     std::uint8_t* p = img.ptr<std::uint8_t>(y);
-    const std::int16_t* q = bank.ptr<std::int16_t>(y0 + y) + x0 * bank.channels();
+    const Noise* q = bank.ptr<Noise>(y0 + y) + x0 * bank.channels();
     int i = 0;
 #if CV_SIMD128
     for (; i + 8 <= n; i += 8) {
       const cv::v_int16x8 a = cv::v_reinterpret_as_s16(cv::v_load_expand(p + i));
-      cv::v_pack_u_store(p + i, a + cv::v_load(q + i));
+      cv::v_int16x8 b;
+      if constexpr (sizeof(Noise) == 1) {
+        b = cv::v_load_expand(q + i);
+      } else {
+        b = cv::v_load(q + i);
+      }
+      cv::v_pack_u_store(p + i, a + b);
     }
 #endif
     for (; i < n; ++i) p[i] = static_cast<std::uint8_t>(std::clamp(int{p[i]} + int{q[i]}, 0, 255));
@@ -395,6 +403,9 @@ CameraSensor::CameraSensor(const CameraOptions& camera, const NoiseProfile& nois
     cv::Mat f(noise_bank_.size(), CV_32FC3);
     cvrng.fill(f, cv::RNG::NORMAL, 0.0, noise.pixel_noise_sigma);
     f.convertTo(noise_bank_, CV_16SC3);
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(noise_bank_.reshape(1), &lo, &hi);
+    if (lo >= -128 && hi <= 127) noise_bank_.convertTo(noise_bank_, CV_8SC3);  // exact
   }
 }
 
@@ -425,7 +436,11 @@ cv::Mat CameraSensor::capture(const Scene& scene, double gain) {
     // Drawn as before (the two draws' order is the compiler's for the
     // constructor's arguments): the same offsets for a seed.
     const cv::Rect roi(ox(rng_), oy(rng_), img.cols, img.rows);
-    add_saturated(img, noise_bank_, roi.x, roi.y);
+    if (noise_bank_.depth() == CV_8S) {
+      add_saturated<std::int8_t>(img, noise_bank_, roi.x, roi.y);
+    } else {
+      add_saturated<std::int16_t>(img, noise_bank_, roi.x, roi.y);
+    }
   }
   return img;
 }

@@ -65,7 +65,7 @@ class CameraSensor {
   cv::Size canvas_size_;
   PinholeModel canvas_k_;
   cv::Mat map1_, map2_;  // distorted pixel -> canvas pixel
-  cv::Mat noise_bank_;   // CV_16SC3, twice the frame in each direction
+  cv::Mat noise_bank_;   // CV_8SC3 (CV_16SC3 if a value is beyond), twice the frame each way
   std::mt19937_64 rng_;
   cv::Mat canvas_;
   cv::Mat exposure_;  // the last exposure before its blur (profiles with a blur)
