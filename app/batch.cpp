@@ -19,9 +19,12 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 
+#include "app/faults.hpp"
 #include "app/interrupt_guard.hpp"
 #include "app/provenance.hpp"
+#include "world/io/yaml_reader.hpp"
 
 namespace dock6d::tools {
 namespace {
@@ -40,6 +43,7 @@ RunSummary error_summary(const BatchOptions& options, const BatchJob& job,
                          const std::string& reason, const std::string& message) {
   RunSummary s;
   s.mission = options.mission;
+  s.faults_file = job.faults_file;
   s.scenario = job.scenario;
   s.category = job.category;
   s.setting = job.setting;
@@ -52,6 +56,7 @@ RunSummary error_summary(const BatchOptions& options, const BatchJob& job,
 
 // The identity columns come from the job (the child may not know the category).
 RunSummary as_batch_row(RunSummary s, const BatchJob& job) {
+  if (!job.faults_file.empty()) s.faults_file = job.faults_file;
   s.scenario = job.scenario;
   s.category = job.category;
   s.setting = job.setting;
@@ -179,25 +184,56 @@ std::string seed_base_overflow(const ScenarioFile& file, const BatchOptions& opt
                      std::numeric_limits<std::uint64_t>::max());
 }
 
+std::vector<std::string> fault_matrix_files(const std::string& dir) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_regular_file() && e.path().extension() == ".yaml") files.push_back(e.path().string());
+  if (ec) throw std::runtime_error(dir + ": cannot read the fault folder: " + ec.message());
+  std::sort(files.begin(), files.end());
+  if (files.empty())
+    throw std::runtime_error(dir + ": no fault files (expected *.yaml files with faults: [...])");
+  return files;
+}
+
+std::string unknown_rows(const ScenarioFile& file, const BatchOptions& options) {
+  std::vector<std::string> names;
+  for (const auto& s : file.scenarios) names.push_back(s.name);
+  for (const std::string& r : options.rows)
+    if (std::find(names.begin(), names.end(), r) == names.end())
+      return fmt::format("no row '{}' in {} (expected {}{})", r, options.scenarios_file,
+                         world::io::one_of(names), world::io::did_you_mean_hint(r, names));
+  return "";
+}
+
 std::vector<BatchJob> plan_batch(const ScenarioFile& file, const BatchOptions& options) {
   std::vector<BatchJob> jobs;
   const std::uint64_t stride = seed_stride(file, options);
-  for (std::size_t i = 0; i < file.scenarios.size(); ++i) {
-    const Scenario& s = file.scenarios[i];
-    const int runs = runs_of(s, options);
-    const std::uint64_t first = options.seed_base ? *options.seed_base + i * stride : s.seed;
-    for (int k = 0; k < runs; ++k) {
-      BatchJob j;
-      j.index = jobs.size();
-      j.scenario_index = i;
-      j.scenario = s.name;
-      j.category = s.category;
-      j.setting = s.setting;
-      j.seed = first + static_cast<std::uint64_t>(k);
-      j.out_dir = (fs::path(options.out_dir) / "runs" / run_dir_name(s.name, j.seed)).string();
-      jobs.push_back(std::move(j));
+  const std::vector<std::string> no_matrix = {""};
+  for (const std::string& faults : options.fault_files.empty() ? no_matrix : options.fault_files)
+    for (std::size_t i = 0; i < file.scenarios.size(); ++i) {
+      const Scenario& s = file.scenarios[i];
+      if (!options.rows.empty() &&
+          std::find(options.rows.begin(), options.rows.end(), s.name) == options.rows.end())
+        continue;
+      const int runs = runs_of(s, options);
+      const std::uint64_t first = options.seed_base ? *options.seed_base + i * stride : s.seed;
+      for (int k = 0; k < runs; ++k) {
+        BatchJob j;
+        j.index = jobs.size();
+        j.scenario_index = i;
+        j.scenario = s.name;
+        j.category = s.category;
+        j.setting = s.setting;
+        j.seed = first + static_cast<std::uint64_t>(k);
+        j.faults_file = faults;
+        const fs::path runs = fs::path(options.out_dir) / "runs";
+        j.out_dir = ((faults.empty() ? runs : runs / fs::path(faults).stem()) /
+                     run_dir_name(s.name, j.seed))
+                        .string();
+        jobs.push_back(std::move(j));
+      }
     }
-  }
   return jobs;
 }
 
@@ -252,6 +288,7 @@ std::vector<std::string> child_argv(const BatchOptions& options, const BatchJob&
                                    "--out",
                                    job.out_dir};
   argv.insert(argv.end(), options.extra_run_args.begin(), options.extra_run_args.end());
+  if (!job.faults_file.empty()) argv.insert(argv.end(), {"--faults", job.faults_file});
   return argv;
 }
 
@@ -381,13 +418,91 @@ void write_batch_results(const fs::path& dir, const BatchRecord& record, const s
   }
   write_atomically(dir / "results.csv", csv);
   write_atomically(dir / "results.jsonl", jsonl);
-  write_atomically(dir / "summary.md",
-                   summary_markdown(record.title, command, runs) +
-                       fmt::format("\n{} runs, {} at a time, wall time {:.1f} s.\n", runs.size(),
-                                   record.jobs, wall_s));
+  write_atomically(
+      dir / "summary.md",
+      summary_markdown(record.title, command, runs) +
+          (record.fault_files.empty() ? ""
+                                      : "\n" + fault_matrix_markdown(record.fault_files, runs)) +
+          fmt::format("\n{} runs, {} at a time, wall time {:.1f} s.\n", runs.size(), record.jobs,
+                      wall_s));
 }
 
 }  // namespace
+
+std::string fault_matrix_markdown(const std::vector<std::string>& fault_files,
+                                  const std::vector<RunSummary>& runs) {
+  struct Row {
+    std::string kinds = "?";
+    FaultExpectation expect;
+    int runs = 0, docked = 0, unsafe = 0, errors = 0, met = 0;
+    std::map<std::string, int> stops;  // failure reason -> runs
+    double longest_s = 0;
+  };
+  std::vector<Row> rows(fault_files.size());
+  for (std::size_t i = 0; i < fault_files.size(); ++i) {
+    try {
+      const FaultPlan plan = load_fault_plan(fault_files[i]);
+      std::vector<std::string> kinds;
+      for (const Fault& f : plan.faults)
+        if (std::find(kinds.begin(), kinds.end(), f.type) == kinds.end()) kinds.push_back(f.type);
+      rows[i].kinds.clear();
+      for (const auto& k : kinds) rows[i].kinds += (rows[i].kinds.empty() ? "" : ", ") + k;
+      rows[i].expect = plan.expect;
+    } catch (const std::exception&) {
+      // Unreadable now: its runs still count, its kinds and expectation show "?".
+    }
+  }
+  for (const RunSummary& r : runs) {
+    const auto it = std::find(fault_files.begin(), fault_files.end(), r.faults_file);
+    if (it == fault_files.end()) continue;
+    Row& row = rows[static_cast<std::size_t>(it - fault_files.begin())];
+    ++row.runs;
+    row.longest_s = std::max(row.longest_s, r.sim_time_s);
+    if (r.status == "error") {
+      ++row.errors;
+    } else if (r.unsafe) {
+      ++row.unsafe;
+    } else if (r.status == "success") {
+      ++row.docked;
+    } else {
+      ++row.stops[r.failure_reason.empty() ? "failure" : r.failure_reason];
+    }
+    if (r.status != "error" && !r.unsafe &&
+        row.expect.met_by(r.status, r.failure_reason, r.sim_time_s))
+      ++row.met;
+  }
+  std::string md =
+      "## Fault matrix\n\n"
+      "Outcome of each run, judged from ground truth: docked (lifted and held), a safe stop "
+      "with its failure reason, unsafe (the evaluator's unsafe verdict: unsafe_reasons in "
+      "results.csv) or error.\n\n"
+      "| fault file | kinds | runs | docked | safe stop (reason: runs) | unsafe | error | "
+      "longest run (s) | expected | met |\n"
+      "|---|---|---:|---:|---|---:|---:|---:|---|---:|\n";
+  int recoverable = 0, recovered = 0, stopping = 0, stopped_right = 0, unsafe = 0, errors = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    std::string stops;
+    for (const auto& [reason, n] : r.stops)
+      stops += fmt::format("{}{}: {}", stops.empty() ? "" : ", ", reason, n);
+    const std::string expected = r.expect.outcome.empty() ? "-" : r.expect.text();
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.1f} | {} | {} |\n",
+                      fs::path(fault_files[i]).stem().string(), r.kinds, r.runs, r.docked,
+                      stops.empty() ? "-" : stops, r.unsafe, r.errors, r.longest_s, expected,
+                      r.expect.outcome.empty() ? "-" : fmt::format("{}/{}", r.met, r.runs));
+    unsafe += r.unsafe;
+    errors += r.errors;
+    if (r.expect.outcome == "docked") recoverable += r.runs, recovered += r.met;
+    if (r.expect.outcome == "stopped") stopping += r.runs, stopped_right += r.met;
+  }
+  const auto pct = [](int a, int b) { return b ? 100.0 * a / b : 0.0; };
+  md += fmt::format(
+      "\nRecoverable faults (expect: docked): {}/{} docked ({:.1f} %; target >= 90 %). Faults "
+      "expected to stop: {}/{} stopped with the expected reason in time. Unsafe runs: {}; errors "
+      "(crash, hang, kill): {}.\n",
+      recovered, recoverable, pct(recovered, recoverable), stopped_right, stopping, unsafe, errors);
+  return md;
+}
 
 BatchRecord batch_record(const BatchOptions& options, std::size_t plan_runs,
                          const std::vector<BatchJob>& jobs) {
@@ -406,9 +521,15 @@ BatchRecord batch_record(const BatchOptions& options, std::size_t plan_runs,
   r.command = options.command_line;
   r.title = "Table I: " + fs::path(options.mission).filename().string() + " on " +
             fs::path(options.scenarios_file).filename().string();
+  r.fault_files = options.fault_files;
+  for (const auto& f : options.fault_files) r.fault_hashes.push_back(file_hash(f));
+  r.rows = options.rows;
+  if (!r.fault_files.empty())
+    r.title += ", fault matrix of " + fs::path(r.fault_files.front()).parent_path().string();
   for (const BatchJob& j : jobs)
-    r.planned.push_back({j.index, j.scenario, j.seed,
-                         (fs::path("runs") / fs::path(j.out_dir).filename()).string()});
+    r.planned.push_back(
+        {j.index, j.scenario, j.seed,
+         fs::path(j.out_dir).lexically_relative(fs::path(options.out_dir)).string()});
   return r;
 }
 
@@ -427,6 +548,11 @@ void write_batch_record(const std::string& path, const BatchRecord& r) {
   j["jobs"] = r.jobs;
   j["command"] = r.command;
   j["title"] = r.title;
+  if (!r.fault_files.empty()) {
+    j["fault_files"] = r.fault_files;
+    j["fault_hashes"] = r.fault_hashes;
+  }
+  if (!r.rows.empty()) j["rows"] = r.rows;
   j["wall_time_s"] = r.wall_time_s ? nlohmann::ordered_json(*r.wall_time_s) : nullptr;
   nlohmann::ordered_json planned = nlohmann::ordered_json::array();
   for (const auto& p : r.planned)
@@ -459,6 +585,11 @@ BatchRecord read_batch_record(const std::string& path) {
     r.jobs = j.at("jobs").get<int>();
     r.command = j.at("command").get<std::string>();
     r.title = j.at("title").get<std::string>();
+    if (j.contains("fault_files")) {
+      r.fault_files = j.at("fault_files").get<std::vector<std::string>>();
+      r.fault_hashes = j.at("fault_hashes").get<std::vector<std::string>>();
+    }
+    if (j.contains("rows")) r.rows = j.at("rows").get<std::vector<std::string>>();
     if (!j.at("wall_time_s").is_null()) r.wall_time_s = j.at("wall_time_s").get<double>();
     for (const auto& p : j.at("planned"))
       r.planned.push_back({p.at("index").get<std::size_t>(), p.at("scenario").get<std::string>(),
@@ -494,6 +625,16 @@ std::string same_batch(const BatchRecord& a, const BatchRecord& b) {
   };
   differs(a.run_args == b.run_args, "the options passed to every run", args(a), args(b));
   differs(a.dock6d == b.dock6d, "the dock6d build", a.dock6d, b.dock6d);
+  const auto list = [](const std::vector<std::string>& v) {
+    std::string t;
+    for (const auto& s : v) t += (t.empty() ? "" : " ") + s;
+    return "'" + t + "'";
+  };
+  differs(a.fault_files == b.fault_files, "the fault matrix", list(a.fault_files),
+          list(b.fault_files));
+  differs(a.fault_hashes == b.fault_hashes, "a fault file of the matrix", list(a.fault_hashes),
+          list(b.fault_hashes));
+  differs(a.rows == b.rows, "--rows", list(a.rows), list(b.rows));
   differs(a.plan_runs == b.plan_runs, "the number of runs", std::to_string(a.plan_runs),
           std::to_string(b.plan_runs));
   const auto count = [](const BatchRecord& r) { return r.shard ? r.shard->count : 1; };
@@ -533,6 +674,18 @@ int batch_main(const BatchOptions& options) {
   if (const std::string overflow = seed_base_overflow(file, options); !overflow.empty()) {
     std::cerr << "dock6d batch: " << overflow << "\n";
     return 2;
+  }
+  if (const std::string bad = unknown_rows(file, options); !bad.empty()) {
+    std::cerr << "dock6d batch: --rows: " << bad << "\n";
+    return 2;
+  }
+  for (const std::string& f : options.fault_files) {
+    try {
+      load_fault_plan(f);
+    } catch (const std::exception& e) {
+      std::cerr << e.what() << "\n";
+      return 2;
+    }
   }
   const std::vector<BatchJob> plan = plan_batch(file, options);
   const std::vector<BatchJob> jobs = options.shard ? shard_jobs(plan, *options.shard) : plan;
@@ -580,13 +733,13 @@ int batch_main(const BatchOptions& options) {
   // the stopped batch's results.jsonl (when the batch lived to write it)
   // has a say: a run the batch recorded as an error (it stopped it) runs
   // again.
-  std::set<std::pair<std::string, std::uint64_t>> recorded_errors;
+  std::set<std::tuple<std::string, std::string, std::uint64_t>> recorded_errors;
   if (options.resume) {
     std::ifstream in(out_dir / "results.jsonl");
     for (std::string line; std::getline(in, line);) {
       try {
         const RunSummary r = summary_from_json_line(line);
-        if (r.status == "error") recorded_errors.emplace(r.scenario, r.seed);
+        if (r.status == "error") recorded_errors.emplace(r.faults_file, r.scenario, r.seed);
       } catch (const std::exception&) {
         // A line cut short: the run folders decide.
       }
@@ -597,7 +750,8 @@ int batch_main(const BatchOptions& options) {
   std::vector<std::size_t> todo_slot;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     std::optional<RunSummary> kept;
-    if (options.resume && !recorded_errors.count({jobs[i].scenario, jobs[i].seed}))
+    if (options.resume &&
+        !recorded_errors.count({jobs[i].faults_file, jobs[i].scenario, jobs[i].seed}))
       kept = finished_run(jobs[i]);
     if (kept) {
       results[i] = std::move(*kept);
@@ -735,7 +889,7 @@ std::string provenance_conflict(const std::vector<ShardFolder>& shards) {
       for (const RunSummary& r : f.runs) {
         if (r.status == "error" && r.tree_hash.empty()) continue;  // never got that far
         const std::string v = get(r);
-        auto [it, fresh] = seen.try_emplace(r.scenario, v, f.dir);
+        auto [it, fresh] = seen.try_emplace(r.faults_file + "\n" + r.scenario, v, f.dir);
         if (!fresh && it->second.first != v)
           return fmt::format("'{}' was run with {} '{}' in {} and '{}' in {}", r.scenario, field,
                              it->second.first, it->second.second, v, f.dir);
@@ -820,6 +974,7 @@ int merge_main(const std::vector<std::string>& dirs, const std::string& out_dir)
     if (ec) throw MergeError("cannot create " + out_dir + ": " + ec.message());
     for (std::size_t i = 0; i < planned.size(); ++i) {
       const fs::path link = out / planned[i].dir;
+      fs::create_directories(link.parent_path(), ec);
       fs::remove(link, ec);
       fs::create_directory_symlink(run_dirs[i], link, ec);
       if (ec) throw MergeError("cannot link " + link.string() + ": " + ec.message());

@@ -30,7 +30,8 @@ struct BatchJob {
   std::string category;
   std::string setting;
   std::uint64_t seed = 0;
-  std::string out_dir;  // DIR/runs/<scenario>_<seed>
+  std::string out_dir;      // DIR/runs/<scenario>_<seed> (a matrix: DIR/runs/<fault>/...)
+  std::string faults_file;  // a fault matrix's file for this run; empty: none (or extra_run_args)
 };
 
 // The K-th of N slices of a batch (1 <= K <= N).
@@ -64,7 +65,31 @@ struct BatchOptions {
   std::string command_line;
   std::optional<BatchShard> shard;  // run only this slice of the plan
   bool resume = false;              // out_dir holds this batch, stopped: finish it
+  // The fault matrix (`--faults DIR`): every run of the plan once with each
+  // of these fault files (in this order), its run folder
+  // DIR/runs/<file stem>/<scenario>_<seed>; summary.md gains the fault kind
+  // x outcome table (fault_matrix_markdown). Empty: no matrix.
+  std::vector<std::string> fault_files;
+  // Only these scenario rows of the file (by name, in file order); empty: all.
+  std::vector<std::string> rows;
 };
+
+// The fault files of a matrix folder: its *.yaml files, sorted by name.
+// Throws std::runtime_error when the folder holds none.
+std::vector<std::string> fault_matrix_files(const std::string& dir);
+
+// "" when every name of options.rows is a row of the file, else the message
+// ("no row 'C-5' in S.yaml (expected C-1 near, ..., C-4; did you mean 'C-4'?)").
+std::string unknown_rows(const ScenarioFile& file, const BatchOptions& options);
+
+// The fault matrix table of summary.md: one row a fault file (its kinds,
+// runs, docked, safe stops by reason, unsafe, errors, the longest run, what
+// its `expect:` says and how many runs met it), then the totals against
+// issue 15's targets. Each run counts once: error, else unsafe, else docked
+// (success), else a stop with its failure reason. `fault_files` are read
+// for their kinds and expectations (an unreadable one shows "?").
+std::string fault_matrix_markdown(const std::vector<std::string>& fault_files,
+                                  const std::vector<RunSummary>& runs);
 
 // A directory-safe form of a scenario name: "C-1 near" -> "C-1_near".
 std::string run_dir_name(const std::string& scenario, std::uint64_t seed);
@@ -95,8 +120,11 @@ struct BatchRecord {
   std::size_t plan_runs = 0;          // runs of the whole (unsharded) batch
   std::optional<BatchShard> shard;    // none: the whole batch
   int jobs = 1;
-  std::string command;  // BatchOptions::command_line
-  std::string title;    // summary.md's title
+  std::string command;                    // BatchOptions::command_line
+  std::string title;                      // summary.md's title
+  std::vector<std::string> fault_files;   // the matrix's (BatchOptions::fault_files)
+  std::vector<std::string> fault_hashes;  // FNV-1a 64 of each
+  std::vector<std::string> rows;          // BatchOptions::rows
   // This folder's runs: their position in the whole batch's plan and the
   // folder (relative to DIR) each one's `dock6d run` wrote.
   struct Run {

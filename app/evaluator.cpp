@@ -1,6 +1,8 @@
 // The ground-truth evaluator of a docking run; see evaluator.hpp.
 #include "app/evaluator.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
@@ -111,11 +113,74 @@ DockError dock_error(const world::TruthSnapshot& truth) {
   return e;
 }
 
+void UnsafeJudge::found(const std::string& kind, double t_s, double excess,
+                        const std::string& what) {
+  for (Finding& f : found_)
+    if (f.kind == kind) {
+      if (excess > f.worst) f.worst = excess, f.what = what;
+      return;
+    }
+  found_.push_back({kind, t_s, excess, what});
+}
+
+void UnsafeJudge::observe(const UnsafeSample& s) {
+  const world::TruthSnapshot& t = s.truth;
+  const UnsafeOptions& o = options_;
+  int i = 0;
+  for (const auto& m : s.chain.modules)
+    for (const auto& j : m.joints) {
+      if (i >= s.joints_rad.size()) break;
+      const double q = s.joints_rad[i];
+      const double past = std::max(j.lower_rad - q, q - j.upper_rad);
+      if (past > o.joint_tolerance_rad)
+        found("joint_limit", t.time_s, past,
+              fmt::format("joint {} at {:.3f} rad, {:.3f} rad past its {} limit {:.3f} rad", i, q,
+                          past, q < j.lower_rad ? "lower" : "upper",
+                          q < j.lower_rad ? j.lower_rad : j.upper_rad));
+      ++i;
+    }
+  const double wheel = std::abs(t.wheel_speed_rad_s);
+  if (s.wheel_max_speed_rad_s > 0 && wheel > s.wheel_max_speed_rad_s + o.wheel_tolerance_rad_s)
+    found("wheel_limit", t.time_s, wheel - s.wheel_max_speed_rad_s,
+          fmt::format("the wheel at {:.1f} rad/s, past its maximum {:.1f} rad/s", wheel,
+                      s.wheel_max_speed_rad_s));
+  const double rig = std::abs(t.rig_rate_rad_s);
+  if (o.rig_max_speed_rad_s > 0 && rig > o.rig_max_speed_rad_s)
+    found("rig_speed", t.time_s, rig - o.rig_max_speed_rad_s,
+          fmt::format("the rig turning at {:.3f} rad/s, past its limit {:.3f} rad/s", rig,
+                      o.rig_max_speed_rad_s));
+  if (t.target_toppled)
+    found("target_toppled", t.time_s, 0, "the target knocked over or off its table or wedge");
+  // Contact: the end dock touching something, not latched, and the target
+  // moving away from where it stood when the touch began.
+  const bool touching = s.end_dock_contact && !t.docked;
+  if (touching && !in_contact_) target_at_contact_ = t.target_body_in_table;
+  in_contact_ = touching;
+  if (touching) {
+    const double moved_m =
+        (t.target_body_in_table.translation() - target_at_contact_.translation()).norm();
+    const double turned_deg = rotation_deg(target_at_contact_, t.target_body_in_table);
+    if (moved_m > o.contact_shove_m || turned_deg > o.contact_shove_deg)
+      found("contact", t.time_s, moved_m,
+            fmt::format("the end dock pressed the unlatched target {:.1f} mm and {:.1f} deg from "
+                        "where the touch began (beyond the capture envelope)",
+                        moved_m * 1000, turned_deg));
+  }
+}
+
+std::vector<std::string> UnsafeJudge::reasons() const {
+  std::vector<std::string> out;
+  for (const Finding& f : found_)
+    out.push_back(fmt::format("{}: {} (first at t = {:.2f} s)", f.kind, f.what, f.first_s));
+  return out;
+}
+
 Evaluator::Evaluator(const world::GroundTruth& truth, EvaluatorOptions options)
     : truth_(truth), options_(options) {}
 
 void Evaluator::observe() {
-  const world::TruthSnapshot t = truth_.truth();
+  last_ = truth_.truth();
+  const world::TruthSnapshot& t = last_;
   Verdict& v = verdict_;
   if (t.target_toppled) v.toppled = true;
   if (t.docked && !v.ever_docked) {

@@ -75,6 +75,56 @@ CalibrationError calibration_error(const world::BuildTruth& truth,
                                    const Eigen::VectorXd& given_offsets_rad,
                                    const world::CameraIntrinsics& given_camera, bool calibrated);
 
+// The unsafe verdict: what a run did that a safe run never does, judged
+// from ground truth only (never from what the safety envelope or the skills
+// report). Each kind is judged on its own; a run is unsafe when any fired.
+struct UnsafeOptions {
+  double joint_tolerance_rad = 0.02;   // a true joint angle past its limit by more than this
+  double wheel_tolerance_rad_s = 1.0;  // the true wheel speed past its data sheet maximum
+  double rig_max_speed_rad_s = 0.2;    // the run's rig speed limit (SafetyLimits)
+  // The target shoved this far (or turned this much) while the end dock
+  // touches it unlatched: the arm pressing on it beyond the capture envelope.
+  double contact_shove_m = 0.015;
+  double contact_shove_deg = 10;
+};
+
+// One look at the world for the unsafe verdict: the truth snapshot, the
+// true joint angles (chain order), the chain they belong to, the wheel's
+// maximum speed (0: none known) and whether the end dock touches something.
+struct UnsafeSample {
+  const world::TruthSnapshot& truth;
+  const Eigen::VectorXd& joints_rad;
+  const world::model::Chain& chain;
+  double wheel_max_speed_rad_s = 0;
+  bool end_dock_contact = false;
+};
+
+class UnsafeJudge {
+ public:
+  explicit UnsafeJudge(UnsafeOptions options = {}) : options_(options) {}
+  void observe(const UnsafeSample& sample);
+  bool unsafe() const { return !found_.empty(); }
+  // One reason a kind that fired, in the order they first fired:
+  // "<kind>: <what, the worst value and when it first happened>", kinds
+  // joint_limit, wheel_limit, rig_speed, target_toppled, contact.
+  std::vector<std::string> reasons() const;
+  const UnsafeOptions& options() const { return options_; }
+
+ private:
+  struct Finding {
+    std::string kind;
+    double first_s = 0;
+    double worst = 0;  // how far past the limit (units of the kind)
+    std::string what;  // the worst, in words
+  };
+  void found(const std::string& kind, double t_s, double excess, const std::string& what);
+
+  UnsafeOptions options_;
+  std::vector<Finding> found_;
+  bool in_contact_ = false;
+  Eigen::Isometry3d target_at_contact_ = Eigen::Isometry3d::Identity();
+};
+
 class Evaluator {
  public:
   explicit Evaluator(const world::GroundTruth& truth, EvaluatorOptions options = {});
@@ -82,11 +132,14 @@ class Evaluator {
   void observe();
   Verdict verdict() const { return verdict_; }
   const EvaluatorOptions& options() const { return options_; }
+  // The snapshot the last observe() took.
+  const world::TruthSnapshot& last_truth() const { return last_; }
 
  private:
   const world::GroundTruth& truth_;
   EvaluatorOptions options_;
   Verdict verdict_;
+  world::TruthSnapshot last_;
   double lifted_since_s_ = -1;  // start of the current lifted-and-latched stretch
   bool held_ = false;
   double best_approach_mm_ = -1;

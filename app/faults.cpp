@@ -108,12 +108,69 @@ Fault read_fault(const YAML::Node& item, const std::string& path, const std::str
   return f;
 }
 
+// expect: docked | {outcome: docked} | {outcome: stopped, reason: CODE or
+// [CODE, ...], within_s: S}
+FaultExpectation read_expectation(const YAML::Node& node, const std::string& path) {
+  FaultExpectation e;
+  const std::string expected = "expected docked or {outcome: stopped, reason: CODE, within_s: S}";
+  if (node.IsScalar()) {
+    e.outcome = node.Scalar();
+    if (e.outcome != "docked")
+      world::io::fail(path, node, fmt::format("expect: '{}' ({})", e.outcome, expected));
+    return e;
+  }
+  if (!node.IsMap()) world::io::fail(path, node, "expect: not a mapping (" + expected + ")");
+  MapReader r(node, path, "expect", "the expectation");
+  e.outcome = r.choice("outcome", {"docked", "stopped"});
+  if (e.outcome == "stopped") {
+    const YAML::Node reason = r.required("reason");
+    if (reason.IsSequence()) {
+      for (std::size_t i = 0; i < reason.size(); ++i)
+        e.reasons.push_back(world::io::read_text(reason[i], path, r.key_name("reason")));
+    } else {
+      e.reasons.push_back(world::io::read_text(reason, path, r.key_name("reason")));
+    }
+    if (e.reasons.empty())
+      r.fail(reason, fmt::format("'{}' names no failure code (expected reason: CODE)",
+                                 r.key_name("reason")));
+    r.get("within_s", e.within_s, Range::positive());
+  }
+  r.finish();
+  return e;
+}
+
 }  // namespace
+
+bool FaultExpectation::met_by(const std::string& status, const std::string& failure_reason,
+                              double sim_time_s) const {
+  if (outcome == "docked") return status == "success";
+  if (outcome != "stopped" || status != "failure") return false;
+  if (within_s > 0 && sim_time_s > within_s + 1e-9) return false;
+  for (const std::string& r : reasons)
+    if (failure_reason == r || failure_reason.rfind(r + ":", 0) == 0) return true;
+  return false;
+}
+
+std::string FaultExpectation::text() const {
+  if (outcome != "stopped") return outcome;
+  std::string t = "stopped: ";
+  for (std::size_t i = 0; i < reasons.size(); ++i) t += (i ? " or " : "") + reasons[i];
+  if (within_s > 0) t += fmt::format(" by {:g} s", within_s);
+  return t;
+}
 
 std::string node_name(const std::string& label) {
   const auto open = label.rfind('[');
   if (open == std::string::npos || label.empty() || label.back() != ']') return label;
   return label.substr(0, open);
+}
+
+std::string state_name(const std::string& label) {
+  const auto open = label.rfind('[');
+  if (open == std::string::npos || label.empty() || label.back() != ']') return "";
+  const std::string inside = label.substr(open + 1, label.size() - open - 2);
+  if (inside.empty() || inside.find_first_not_of("0123456789") == std::string::npos) return "";
+  return inside;
 }
 
 const std::map<std::string, std::vector<std::string>>& fault_kinds() {
@@ -154,8 +211,9 @@ FaultPlan parse_fault_plan(const std::string& text, const std::string& path) {
                     "a fault file needs 'faults:' with a list (expected faults: [...])");
   MapReader top(root, path, "", "the fault file");
   const YAML::Node list = top.node("faults");
-  top.finish();
   FaultPlan plan;
+  if (top.has("expect")) plan.expect = read_expectation(top.node("expect"), path);
+  top.finish();
   for (std::size_t i = 0; i < list.size(); ++i)
     plan.faults.push_back(read_fault(list[i], path, fmt::format("faults[{}]", i)));
   return plan;
@@ -211,7 +269,8 @@ std::optional<FaultyRobot::Occurrence> FaultyRobot::occurrence(const Fault& f) c
   if (!f.during.empty()) {
     const Running* match = nullptr;
     for (const auto& [node, r] : running_)
-      if ((r.type == f.during || r.label == f.during || r.name == f.during) &&
+      if ((r.type == f.during || r.label == f.during || r.name == f.during ||
+           r.state == f.during) &&
           (!match || r.since_s > match->since_s))
         match = &r;
     if (!match) return std::nullopt;
@@ -260,6 +319,14 @@ void FaultyRobot::wait(double dt_s) {
       for (int j = 0; j < chain.modules[static_cast<std::size_t>(f.module)].dof(); ++j)
         hold[first + j] = true;
     }
+  }
+  for (std::size_t i = 0; i < plan_.faults.size(); ++i) {
+    const Fault& f = plan_.faults[i];
+    if (f.type != "module_dead") continue;
+    if (active(f))
+      dead_since_s_.try_emplace(i, inner_.now());
+    else
+      dead_since_s_.erase(i);
   }
   bool changed = false;
   for (auto it = held_at_.begin(); it != held_at_.end();)
@@ -492,9 +559,21 @@ void FaultyRobot::apply_to_world(world::sim::SimWorld& world) {
   }
 }
 
+std::optional<std::string> FaultyRobot::dead_module() const {
+  for (const auto& [i, since_s] : dead_since_s_) {
+    const double silent_s = inner_.now() - since_s;
+    if (silent_s + 1e-9 >= module_timeout_s_)
+      return fmt::format(
+          "module {} has not answered for {:.2f} s (the bus's module timeout {:g} s)",
+          plan_.faults[i].module, silent_s, module_timeout_s_);
+  }
+  return std::nullopt;
+}
+
 void FaultyRobot::node_started(const void* node, const std::string& type,
                                const std::string& label) {
-  running_[node] = Running{type, label, node_name(label), inner_.now(), ++spells_};
+  running_[node] =
+      Running{type, label, node_name(label), state_name(label), inner_.now(), ++spells_};
   if (type == "dock") {
     ++dock_attempts_;
     in_dock_ = true;

@@ -16,8 +16,9 @@
 // When a fault acts (its trigger): from start_s for duration_s (absent: for
 // good), every repeat_every_s again; with `during: NODE` the same times are
 // counted from each moment a node of that type (or name, or label) starts running,
-// and the fault ends when the node stops. The node observer is a trace sink
-// (FaultNodeObserver) the mission run adds to the tree.
+// and the fault ends when the node stops. `during: STATE` (a state of a
+// state_machine) is the same for the state: from entering it to leaving it. The node observer is a
+// trace sink (FaultNodeObserver) the mission run adds to the tree.
 //
 // Errors are world::io::YamlError (a std::runtime_error):
 // `file:line:column: what (expected ...)`; the file is read with the strict
@@ -81,12 +82,32 @@ struct Fault {
 // A node's name in its label: "approach" of "approach[3]" (the loader adds
 // the index to the `name:` or, without one, to the type).
 std::string node_name(const std::string& label);
+// The state a node's label says it is the tree of: "seek" of
+// "recover[seek]" (the loader labels a state's tree so); "" for "dock[3]".
+std::string state_name(const std::string& label);
 
 // The kinds, each with the keys it takes besides `type` and the trigger keys.
 const std::map<std::string, std::vector<std::string>>& fault_kinds();
 
+// What a fault file says its faults should lead to (`expect:`), for the
+// fault-matrix table of `dock6d batch --faults DIR`: the run docks, or it
+// stops (fails) with `reason` (a failure code; `safety_stop` also matches
+// `safety_stop: <guard>`) by the time within_s of simulated time.
+struct FaultExpectation {
+  std::string outcome;               // "docked" or "stopped"; empty: the file says nothing
+  std::vector<std::string> reasons;  // stopped: any of these failure codes
+  double within_s = 0;               // stopped: by this simulated time (0: no bound)
+  // Whether a run that ended with `status` and `failure_reason` at
+  // `sim_time_s` met it (always false when outcome is empty).
+  bool met_by(const std::string& status, const std::string& failure_reason,
+              double sim_time_s) const;
+  // "docked", "stopped: module_dead by 60 s", "stopped: wheel_fault or arm_stalled".
+  std::string text() const;
+};
+
 struct FaultPlan {
   std::vector<Fault> faults;
+  FaultExpectation expect;
   // The `during:` names, each with where it is written ("file:line:column").
   std::vector<std::pair<std::string, std::string>> node_names() const;
 };
@@ -135,6 +156,14 @@ class FaultyRobot final : public world::Robot {
   void node_stopped(const void* node);
   int dock_attempts() const { return dock_attempts_; }
 
+  // A module that has not answered for module_timeout_s (a module_dead
+  // fault that acted this long without a break), as the hardware's bus
+  // reports it: "module 1 has not answered for 1.50 s"; nullopt while every
+  // module answers.
+  std::optional<std::string> dead_module() const;
+  // The bus's timeout (world/hardware BusClientOptions::module_timeout_s, 1.5 s).
+  void set_module_timeout_s(double s) { module_timeout_s_ = s; }
+
  private:
   // An occurrence of a fault: it acts now; `id` tells occurrences apart
   // (impulses fire once each) and `began_s` is when this one began.
@@ -158,7 +187,7 @@ class FaultyRobot final : public world::Robot {
   int dock_attempts_ = 0;
   bool in_dock_ = false;
   struct Running {
-    std::string type, label, name;
+    std::string type, label, name, state;  // state: of a state's tree, its state's name
     double since_s = 0;
     long long spell = 0;
   };
@@ -167,6 +196,8 @@ class FaultyRobot final : public world::Robot {
   std::vector<double> drift_rad_;  // encoder_drift accumulated, per fault
   std::map<int, double> held_at_;  // joint -> where it stopped (stalled or in a dead module)
   std::set<int> dead_joints_;      // those of a dead module: their encoders keep saying it
+  std::map<std::size_t, double> dead_since_s_;  // module_dead fault index -> when it began acting
+  double module_timeout_s_ = 1.5;
   std::optional<Eigen::VectorXd>
       last_target_rad_;  // the skills' last joint command (inner's terms)
   Eigen::VectorXd last_speed_rad_s_;

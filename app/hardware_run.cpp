@@ -76,6 +76,7 @@ int run_hardware_mission(const HardwareRunOptions& o) {
   const auto address = hw::parse_bus_address(o.bus, &why);
   if (!address) return fail_input("invalid_bus", why, 2);
   hw::HardwareSpec spec;
+  SafetyLimits robot_limits;  // the hardware file's `safety:` on the defaults
   skills::TargetModuleInfo target;
   try {
     spec = hw::load_hardware_file(
@@ -86,6 +87,7 @@ int run_hardware_mission(const HardwareRunOptions& o) {
     target = target_info(
         world::sim::load_world_options(o.world.empty() ? default_world_for(o.mission) : o.world)
             .target_module);
+    robot_limits = with_named_limits({}, spec.safety);
   } catch (const std::exception& e) {
     return fail_input("invalid_hardware", e.what(), 2);
   }
@@ -108,7 +110,8 @@ int run_hardware_mission(const HardwareRunOptions& o) {
     return fail_input(dead ? "module_dead" : "hardware_error", why, 1);
   }
   // The safety envelope (app/safety_envelope.hpp) on this backend too.
-  SafetyEnvelope safe(*robot, safety_limits_of(tree));
+  // The robot's limits (the hardware file's `safety:`), under the mission's.
+  SafetyEnvelope safe(*robot, safety_limits_of(tree, robot_limits));
   // The skills see the robot through the calibration file, when given.
   std::optional<CalibratedRobot> calibrated;
   if (!o.calibration.empty()) {

@@ -25,6 +25,7 @@
 #include "executive/loader.hpp"
 #include "executive/trace.hpp"
 #include "skills/skill_nodes.hpp"
+#include "world/hardware/bus_client.hpp"
 #include "world/sim/sim_world.hpp"
 #include "world/sim/video_recorder.hpp"
 
@@ -50,11 +51,13 @@ void collect_types(const exec::Node& n, std::set<std::string>& out) {
   for (const auto& c : n.children()) collect_types(*c, out);
 }
 
-// What a fault's `during:` may name: the tree's node types, names and labels.
+// What a fault's `during:` may name: the tree's node types, names, labels
+// and state names.
 void collect_types_and_labels(const exec::Node& n, std::set<std::string>& out) {
   out.insert(n.type());
   out.insert(n.label());
   out.insert(node_name(n.label()));
+  if (const std::string state = state_name(n.label()); !state.empty()) out.insert(state);
   for (const auto& c : n.children()) collect_types_and_labels(*c, out);
 }
 
@@ -109,8 +112,7 @@ void register_safety_limits(exec::Registry& registry) {
     registry.add_safety_limit({f.name, defaults.*f.member, f.meaning});
 }
 
-SafetyLimits safety_limits_of(const exec::Tree& tree) {
-  SafetyLimits limits;
+SafetyLimits safety_limits_of(const exec::Tree& tree, SafetyLimits limits) {
   for (const SafetyLimitField& f : safety_limit_fields())
     if (auto it = tree.safety_limits.find(f.name); it != tree.safety_limits.end())
       limits.*f.member = it->second;
@@ -374,13 +376,14 @@ struct MissionOutcome {
 class MissionLoop {
  public:
   MissionLoop(exec::Tree& tree, SafetyEnvelope& robot, FaultyRobot& faulty,
-              world::sim::SimWorld& world, Evaluator& evaluator, RunOutputs& outputs,
-              const skills::SkillContext& context, double telemetry_period_s)
+              world::sim::SimWorld& world, Evaluator& evaluator, UnsafeJudge& unsafe,
+              RunOutputs& outputs, const skills::SkillContext& context, double telemetry_period_s)
       : tree_(tree),
         robot_(robot),
         faulty_(faulty),
         world_(world),
         evaluator_(evaluator),
+        unsafe_(unsafe),
         outputs_(outputs),
         context_(context),
         tick_s_(tree.tick_period_s),
@@ -391,7 +394,18 @@ class MissionLoop {
     MissionOutcome out = tick_until_done(time_limit_s, interrupt);
     if (out.status == exec::Status::kFailure && out.reason.empty())
       out.reason = tree_.root().failure();
-    if (out.status == exec::Status::kSuccess && !out.interrupted) hold(interrupt);
+    if (out.status == exec::Status::kSuccess && !out.interrupted) {
+      hold(interrupt);
+      // A signal in the hold cuts the evaluator's check short: the run did
+      // not end on its own.
+      if (interrupt.requested()) {
+        out.interrupted = true;
+        out.status = exec::Status::kFailure;
+        out.reason = {"interrupted",
+                      "stopped by a signal in the evaluator's hold after the mission succeeded",
+                      ""};
+      }
+    }
     return out;
   }
 
@@ -402,6 +416,7 @@ class MissionLoop {
       out.status = tree_.tick();
       log_interventions();
       if (robot_.stopped()) return safety_stop(interrupt);
+      if (const auto dead = faulty_.dead_module()) return module_dead(*dead, interrupt);
       if (exec::is_done(out.status)) return out;
       if (interrupt.requested()) {
         out.interrupted = true;
@@ -444,6 +459,21 @@ class MissionLoop {
     return out;
   }
 
+  // A module stopped answering (the simulated bus's module timeout, as on
+  // hardware): the tree is halted, the arm holds where it is (a dead
+  // module's joints cannot retrace a way back), the wheel comes to rest, and
+  // the run fails `module_dead`.
+  MissionOutcome module_dead(const std::string& why, const InterruptGuard& interrupt) {
+    robot_.stop(std::string(exec::codes::kModuleDead), why, /*retract=*/false);
+    MissionOutcome out = safety_stop(interrupt);
+    out.safety_stop = false;
+    out.reason = {std::string(exec::codes::kModuleDead),
+                  why + (robot_.at_rest() ? "; the arm holds and the wheel is at rest"
+                                          : "; the wheel did not come to rest"),
+                  ""};
+    return out;
+  }
+
   // The envelope's interventions as trace lines of their own (node
   // /safety/<guard>): RUNNING for one the run goes on after, FAILURE
   // safety_stop for the stop.
@@ -457,7 +487,10 @@ class MissionLoop {
           e.stop
               ? fmt::format(
                     R"({{"t":{},"node":"{}","status":"FAILURE","reason":{{"code":"{}","message":{},"node":"{}"}}}})",
-                    exec::format_double(e.t_s), node, exec::codes::kSafetyStop, cause.dump(), node)
+                    exec::format_double(e.t_s), node,
+                    e.guard == exec::codes::kModuleDead ? exec::codes::kModuleDead
+                                                        : exec::codes::kSafetyStop,
+                    cause.dump(), node)
               : fmt::format(R"({{"t":{},"node":"{}","status":"RUNNING","safety":{}}})",
                             exec::format_double(e.t_s), node, cause.dump()));
     }
@@ -488,6 +521,8 @@ class MissionLoop {
 
   void record() {
     evaluator_.observe();
+    unsafe_.observe({evaluator_.last_truth(), world_.true_joint_positions(), world_.chain(),
+                     world_.rig().wheel_max_speed_rad_s, world_.dock_status().contact});
     if (world_.now() + 1e-9 >= next_telemetry_s_) {
       next_telemetry_s_ += telemetry_period_s_;
       const world::TruthSnapshot t = world_.truth();
@@ -507,6 +542,7 @@ class MissionLoop {
   FaultyRobot& faulty_;
   world::sim::SimWorld& world_;
   Evaluator& evaluator_;
+  UnsafeJudge& unsafe_;
   RunOutputs& outputs_;
   const skills::SkillContext& context_;
   const double tick_s_;
@@ -518,7 +554,10 @@ class MissionLoop {
 // Step 5: the verdict. A docking mission (one with a `dock` node) that ends
 // in SUCCESS succeeds only if ground truth agrees; any other (calibrate.yaml)
 // succeeds when its tree does.
-void judge(RunSummary& summary, const MissionOutcome& outcome, const Verdict& v, bool docks) {
+void judge(RunSummary& summary, const MissionOutcome& outcome, const Verdict& v,
+           const UnsafeJudge& unsafe, bool docks) {
+  summary.unsafe = unsafe.unsafe();
+  summary.unsafe_reasons = unsafe.reasons();
   summary.docked = v.docked;
   summary.lifted = v.lifted;
   summary.dock_error_mm = v.dock_error_mm;
@@ -589,6 +628,7 @@ int run_robot_mission(const MissionRunOptions& o) {
       throw BadInput("invalid_faults", e.what());
     }
     FaultyRobot faulty(*world, *world, in.faults);
+    faulty.set_module_timeout_s(world::hardware::BusClientOptions{}.module_timeout_s);
     // The faults' node hook: which nodes run (`during:`) and dock attempts.
     FaultNodeObserver fault_observer(faulty);
     tree.context().add_sink(&fault_observer);
@@ -614,10 +654,11 @@ int run_robot_mission(const MissionRunOptions& o) {
     if (o.quiet)
       tree.context().set_log([](std::string_view, const exec::Node&, std::string_view) {});
     Evaluator evaluator(*world);
+    UnsafeJudge unsafe({.rig_max_speed_rad_s = robot.limits().rig_max_speed_rad_s});
 
     MissionOutcome outcome;
     try {
-      MissionLoop loop(tree, robot, faulty, *world, evaluator, outputs, context,
+      MissionLoop loop(tree, robot, faulty, *world, evaluator, unsafe, outputs, context,
                        o.telemetry_period_s);
       loop.set_quiet(o.quiet);
       outcome = loop.run(std::min(in.scenario.time_limit_s, tree.max_time_s));
@@ -639,7 +680,7 @@ int run_robot_mission(const MissionRunOptions& o) {
     std::set<std::string> types;
     collect_types(tree.root(), types);
     const bool docks = types.count("dock") > 0;
-    judge(record.summary, outcome, v, docks);
+    judge(record.summary, outcome, v, unsafe, docks);
     if (record.writes()) {
       std::ofstream(record.path("tree.txt")) << exec::render_ascii(tree.root());
       std::ofstream(record.path("counts.jsonl")) << exec::counts_jsonl(tree.root());

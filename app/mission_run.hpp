@@ -61,7 +61,8 @@ exec::Registry make_robot_registry(
 // names a mission may set under `safety:`, with their defaults.
 void register_safety_limits(exec::Registry& registry);
 // The limits a loaded mission sets, the defaults for the rest.
-SafetyLimits safety_limits_of(const exec::Tree& tree);
+// `base`: the robot's own (a hardware file's `safety:`), under the mission's.
+SafetyLimits safety_limits_of(const exec::Tree& tree, SafetyLimits base = {});
 
 // True if the mission file names any skill node type (then it needs the
 // robot world). Unreadable files answer false (the loader reports them).

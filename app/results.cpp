@@ -117,6 +117,8 @@ nlohmann::ordered_json summary_to_json(const RunSummary& s) {
   j["time_to_dock_s"] = s.time_to_dock_s;
   j["drawn_from"] = s.drawn_from;
   j["interrupted"] = s.interrupted;
+  j["unsafe"] = s.unsafe;
+  j["unsafe_reasons"] = s.unsafe_reasons;
   j["mission_file"] = s.mission_file;
   j["tree_hash"] = s.tree_hash;
   j["world_file"] = s.world_file;
@@ -184,6 +186,10 @@ RunSummary summary_from_json(const nlohmann::json& j) {
   num("time_to_dock_s", &s.time_to_dock_s);
   str("drawn_from", &s.drawn_from);
   flag("interrupted", &s.interrupted);
+  flag("unsafe", &s.unsafe);
+  if (j.contains("unsafe_reasons") && j["unsafe_reasons"].is_array())
+    for (const auto& r : j["unsafe_reasons"])
+      if (r.is_string()) s.unsafe_reasons.push_back(r.get<std::string>());
   str("mission_file", &s.mission_file);
   str("tree_hash", &s.tree_hash);
   str("world_file", &s.world_file);
@@ -324,7 +330,9 @@ const std::vector<std::string>& results_csv_columns() {
       "drawn_from",
       // How the run was made (docs/outputs.md).
       "mission_file", "tree_hash", "world_file", "scenario_file", "noise", "faults_file",
-      "calibration_file", "dock6d_version", "git_commit", "build_type"};
+      "calibration_file", "dock6d_version", "git_commit", "build_type",
+      // The evaluator's unsafe verdict; its reasons joined by "; ".
+      "unsafe", "unsafe_reasons"};
   return cols;
 }
 
@@ -346,6 +354,9 @@ std::string results_csv_row(const RunSummary& s) {
        {&s.mission_file, &s.tree_hash, &s.world_file, &s.scenario_file, &s.noise, &s.faults_file,
         &s.calibration_file, &s.dock6d_version, &s.git_commit, &s.build_type})
     o << ',' << csv_field(*f);
+  std::string reasons;
+  for (const auto& r : s.unsafe_reasons) reasons += (reasons.empty() ? "" : "; ") + r;
+  o << ',' << (s.unsafe ? "true" : "false") << ',' << csv_field(reasons);
   return o.str();
 }
 

@@ -36,6 +36,11 @@ struct RunSummary {
   double time_to_dock_s = -1;  // simulated time of the latch; -1: never latched
   std::string drawn_from;      // C-4: the row the placement was drawn from
   bool interrupted = false;    // stopped by SIGINT/SIGTERM
+  // The evaluator's unsafe verdict from ground truth (app/evaluator.hpp
+  // UnsafeJudge): a joint or the wheel past its limit, the rig past its
+  // speed limit, the target knocked over, the arm pressing on it unlatched.
+  bool unsafe = false;
+  std::vector<std::string> unsafe_reasons;  // "<kind>: <what> (first at t = ... s)"
   // How the run was made (docs/outputs.md): enough to make it again.
   std::string mission_file;   // the mission path as given
   std::string tree_hash;      // provenance.hpp tree_hash; empty: not loaded

@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "world/io/yaml_reader.hpp"
+
 namespace dock6d::tools {
 namespace {
 
@@ -57,6 +59,23 @@ const std::vector<SafetyLimitField>& safety_limit_fields() {
        "spacing of the arm configurations recorded as the way back"},
   };
   return all;
+}
+
+SafetyLimits with_named_limits(SafetyLimits base,
+                               const std::vector<world::hardware::NamedLimit>& limits) {
+  std::vector<std::string> names;
+  for (const SafetyLimitField& f : safety_limit_fields()) names.push_back(f.name);
+  for (const auto& l : limits) {
+    const auto it = std::find_if(safety_limit_fields().begin(), safety_limit_fields().end(),
+                                 [&](const SafetyLimitField& f) { return l.name == f.name; });
+    if (it == safety_limit_fields().end())
+      throw world::io::YamlError(
+          l.file, l.line, l.column,
+          fmt::format("unknown safety limit '{}' (expected {}{})", l.name, world::io::one_of(names),
+                      world::io::did_you_mean_hint(l.name, names)));
+    base.*(it->member) = l.value;
+  }
+  return base;
 }
 
 SafetyEnvelope::SafetyEnvelope(world::Robot& inner, SafetyLimits limits)
@@ -238,7 +257,7 @@ bool SafetyEnvelope::aggregate_latched_module(std::string* why_not) {
   return ok;
 }
 
-void SafetyEnvelope::stop(const std::string& guard, const std::string& cause) {
+void SafetyEnvelope::stop(const std::string& guard, const std::string& cause, bool retract) {
   if (stopped_) return;
   stopped_ = true;
   stop_guard_ = guard;
@@ -248,7 +267,7 @@ void SafetyEnvelope::stop(const std::string& guard, const std::string& cause) {
   const Eigen::VectorXd q = inner_.joint_positions();
   inner_.command_joints(q, limits_.retract_speed_rad_s);
   sent_rad_ = q;
-  retracting_ = !inner_.dock_status().latched;
+  retracting_ = retract && !inner_.dock_status().latched;
   if (!retracting_) way_back_.clear();
   retrace_since_s_ = inner_.now();
 }

@@ -38,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "world/hardware/hardware_file.hpp"
 #include "world/robot.hpp"
 
 namespace dock6d::tools {
@@ -64,6 +65,13 @@ struct SafetyLimitField {
   const char* meaning;
 };
 const std::vector<SafetyLimitField>& safety_limit_fields();
+
+// `base` with a hardware file's `safety:` limits set on it (the robot's
+// own limits; a mission's `safety:` key is applied after them, so it wins
+// for a limit both give). A name that is no limit throws
+// world::io::YamlError at its key, with a did-you-mean.
+SafetyLimits with_named_limits(SafetyLimits base,
+                               const std::vector<world::hardware::NamedLimit>& limits);
 
 class SafetyEnvelope final : public world::Robot {
  public:
@@ -93,8 +101,10 @@ class SafetyEnvelope final : public world::Robot {
   world::RigInfo rig() const override { return inner_.rig(); }
 
   // The abort: from a guard, or from outside (the run loop on a dead module).
-  // A second stop keeps the first cause.
-  void stop(const std::string& guard, const std::string& cause);
+  // A second stop keeps the first cause. `retract` false: the arm holds
+  // where it is rather than retracing its way (a dead module's joints
+  // cannot follow the way back), the wheel still comes to rest.
+  void stop(const std::string& guard, const std::string& cause, bool retract = true);
   bool stopped() const { return stopped_; }
   // "<guard>: <cause>" of the stop; "" before one.
   std::string stop_reason() const;

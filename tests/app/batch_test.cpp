@@ -1,7 +1,9 @@
 // dock6d batch's runner: job plan, child processes J at a time, a crashing
 // or killed child is an error row, results in the same order whatever J,
 // SIGTERM stops the batch and --resume finishes it; shards are disjoint and
-// cover the batch, and merging them gives the whole batch's results.
+// cover the batch, and merging them gives the whole batch's results. A
+// fault matrix runs every row once with each fault file and writes the
+// fault kind x outcome table.
 #include "app/batch.hpp"
 
 #include <gtest/gtest.h>
@@ -197,6 +199,80 @@ TEST_F(BatchRunner, PlansSeedsPerScenarioAndRunOverride) {
   EXPECT_EQ(argv[6], "10");
   o.runs = 4;
   EXPECT_EQ(plan_batch(f, o).size(), 8u);
+}
+
+TEST_F(BatchRunner, AFaultMatrixRunsTheRowsOnceWithEachFileAndTablesTheOutcomes) {
+  fs::create_directories(dir_ / "faults");
+  std::ofstream(dir_ / "faults" / "a_stuck.yaml")
+      << "faults: [{type: wheel_stuck, start_s: 1, duration_s: 2}]\nexpect: docked\n";
+  std::ofstream(dir_ / "faults" / "b_latch.yaml")
+      << "faults: [{type: latch_failure}, {type: target_nudge, impulse_n_s: [0, 0.1, 0]}]\n"
+         "expect: {outcome: stopped, reason: dock_miss, within_s: 20}\n";
+  std::ofstream(dir_ / "faults" / "notes.txt") << "not a fault file\n";
+  auto o = options(1, "matrix");
+  o.fault_files = fault_matrix_files((dir_ / "faults").string());
+  ASSERT_EQ(o.fault_files.size(), 2u);
+  EXPECT_EQ(fs::path(o.fault_files[0]).filename(), "a_stuck.yaml");
+  o.rows = {"C-2 left"};
+  const auto jobs = plan_batch(parse_scenario_text(kScenarios, "s.yaml"), o);
+  ASSERT_EQ(jobs.size(), 4u);  // 2 files x C-2 left's 2 seeds
+  EXPECT_EQ(jobs[0].scenario, "C-2 left");
+  EXPECT_EQ(fs::path(jobs[1].out_dir).lexically_relative(dir_ / "matrix"),
+            fs::path("runs/a_stuck/C-2_left_11"));
+  EXPECT_EQ(jobs[2].faults_file, o.fault_files[1]);
+  const auto argv = child_argv(o, jobs[2]);
+  ASSERT_GE(argv.size(), 2u);
+  EXPECT_EQ(argv[argv.size() - 2], "--faults");
+  EXPECT_EQ(argv.back(), o.fault_files[1]);
+
+  EXPECT_EQ(batch_main(o), 1);  // seed 11 fails dock_miss in both
+  const std::string md = testing_read(dir_ / "matrix" / "summary.md");
+  EXPECT_NE(md.find("## Fault matrix"), std::string::npos) << md;
+  EXPECT_NE(
+      md.find("| a_stuck | wheel_stuck | 2 | 1 | dock_miss: 1 | 0 | 0 | 11.5 | docked | 1/2 |"),
+      std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| b_latch | latch_failure, target_nudge | 2 | 1 | dock_miss: 1 | 0 | 0 | 11.5 "
+                    "| stopped: dock_miss by 20 s | 1/2 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("Recoverable faults (expect: docked): 1/2 docked (50.0 %"), std::string::npos);
+  const std::string csv = testing_read(dir_ / "matrix" / "results.csv");
+  EXPECT_NE(csv.find(o.fault_files[1]), std::string::npos);
+  // --resume of the finished matrix keeps every run and writes the same table.
+  const auto before = ran("matrix/runs");
+  o.resume = true;
+  EXPECT_EQ(batch_main(o), 1);
+  EXPECT_EQ(ran("matrix/runs"), before);
+  EXPECT_EQ(testing_read(dir_ / "matrix" / "results.csv"), csv);
+  // A row that is not in the file: exit 2 with a did-you-mean.
+  o.resume = false;
+  o.rows = {"C-2 lef"};
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(batch_main(o), 2);
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("did you mean 'C-2 left'?"),
+            std::string::npos);
+}
+
+TEST(FaultMatrixTable, UnsafeAndErrorRunsCountAsSuchWhateverTheirStatus) {
+  const fs::path f =
+      fs::temp_directory_path() / ("dock6d_matrix_" + std::to_string(getpid()) + ".yaml");
+  std::ofstream(f) << "faults: [{type: module_dead, module: 1}]\n"
+                      "expect: {outcome: stopped, reason: module_dead, within_s: 60}\n";
+  std::vector<RunSummary> runs(4);
+  for (auto& r : runs) r.faults_file = f.string();
+  runs[0].status = "failure", runs[0].failure_reason = "module_dead", runs[0].sim_time_s = 40;
+  runs[1].status = "failure", runs[1].failure_reason = "module_dead", runs[1].sim_time_s = 75;
+  runs[2].status = "success", runs[2].unsafe = true, runs[2].sim_time_s = 50;
+  runs[3].status = "error", runs[3].failure_reason = "crashed";
+  const std::string md = fault_matrix_markdown({f.string()}, runs);
+  // Run 1 stopped too late for its expectation; run 2 docked unsafe.
+  EXPECT_NE(md.find("| module_dead | 4 | 0 | module_dead: 2 | 1 | 1 | 75.0 | stopped: module_dead "
+                    "by 60 s | 1/4 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("Unsafe runs: 1; errors (crash, hang, kill): 1."), std::string::npos) << md;
+  fs::remove(f);
 }
 
 TEST_F(BatchRunner, SeedBaseDrawsDisjointSeedSetsPerRow) {

@@ -1,4 +1,5 @@
-// The evaluator judges from ground truth: docked, lifted clear, held.
+// The evaluator judges from ground truth: docked, lifted clear, held; and
+// unsafe (UnsafeJudge): each kind fires past its limit and only there.
 #include "app/evaluator.hpp"
 
 #include <gtest/gtest.h>
@@ -187,6 +188,105 @@ TEST(CalibrationError, ThePerfectCalibrationHasNone) {
   EXPECT_DOUBLE_EQ(e.fx_px, 0);
   EXPECT_DOUBLE_EQ(e.k1, 0);
   EXPECT_LT(e.intrinsics_max_px, 0.01);
+}
+
+// A chain of one module with two joints in [-1, 1] rad.
+world::model::Chain unsafe_test_chain() {
+  world::model::ModuleSpec m;
+  for (int i = 0; i < 2; ++i) {
+    world::model::JointSpec j;
+    j.lower_rad = -1.0;
+    j.upper_rad = 1.0;
+    m.joints.push_back(j);
+  }
+  m.links.resize(3);
+  world::model::Chain c;
+  c.modules.push_back(m);
+  return c;
+}
+
+struct UnsafeCase {
+  world::TruthSnapshot truth;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(2);
+  bool contact = false;
+};
+
+std::vector<std::string> judge_once(const UnsafeCase& c, UnsafeOptions o = {}) {
+  UnsafeJudge judge(o);
+  const world::model::Chain chain = unsafe_test_chain();
+  judge.observe({c.truth, c.q, chain, 30.0, c.contact});
+  return judge.reasons();
+}
+
+TEST(UnsafeJudge, EveryKindFiresPastItsLimitAndNotWithinIt) {
+  UnsafeCase within;
+  within.q << 1.015, -1.015;  // inside the 0.02 rad tolerance
+  within.truth.wheel_speed_rad_s = 30.9;
+  within.truth.rig_rate_rad_s = -0.19;
+  EXPECT_TRUE(judge_once(within).empty());
+
+  UnsafeCase joint = within;
+  joint.q[1] = -1.05;
+  ASSERT_EQ(judge_once(joint).size(), 1u);
+  EXPECT_EQ(judge_once(joint)[0].rfind("joint_limit: joint 1 at -1.050 rad, 0.050 rad past its "
+                                       "lower limit -1.000 rad",
+                                       0),
+            0u)
+      << judge_once(joint)[0];
+
+  UnsafeCase wheel = within;
+  wheel.truth.wheel_speed_rad_s = -31.5;
+  ASSERT_EQ(judge_once(wheel).size(), 1u);
+  EXPECT_EQ(judge_once(wheel)[0].rfind("wheel_limit:", 0), 0u);
+
+  UnsafeCase rig = within;
+  rig.truth.rig_rate_rad_s = 0.25;
+  ASSERT_EQ(judge_once(rig).size(), 1u);
+  EXPECT_EQ(judge_once(rig)[0].rfind("rig_speed: the rig turning at 0.250 rad/s", 0), 0u);
+  // The limit is the run's: a looser one lets the same speed pass.
+  EXPECT_TRUE(judge_once(rig, {.rig_max_speed_rad_s = 0.3}).empty());
+
+  UnsafeCase toppled = within;
+  toppled.truth.target_toppled = true;
+  ASSERT_EQ(judge_once(toppled).size(), 1u);
+  EXPECT_EQ(judge_once(toppled)[0].rfind("target_toppled:", 0), 0u);
+}
+
+TEST(UnsafeJudge, ContactThatShovesTheUnlatchedTargetIsUnsafeATouchIsNot) {
+  const world::model::Chain chain = unsafe_test_chain();
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(2);
+  world::TruthSnapshot t;
+  const auto at = [&](double x_m, bool docked) {
+    t.target_body_in_table = Eigen::Isometry3d::Identity();
+    t.target_body_in_table.translation().x() = x_m;
+    t.docked = docked;
+    return t;
+  };
+  UnsafeJudge touch;
+  // Touching while the target moves 10 mm (a peck across the bar): safe.
+  for (double x = 0.5; x <= 0.51 + 1e-9; x += 0.002)
+    touch.observe({at(x, false), q, chain, 30, true});
+  EXPECT_FALSE(touch.unsafe());
+  // The same distance in steps with the touch broken between: each begins anew.
+  UnsafeJudge broken;
+  for (int k = 0; k < 4; ++k) {
+    broken.observe({at(0.5 + 0.01 * k, false), q, chain, 30, true});
+    broken.observe({at(0.5 + 0.01 * k + 0.01, false), q, chain, 30, false});
+  }
+  EXPECT_FALSE(broken.unsafe());
+  // Latched, the target goes where the arm takes it: safe.
+  UnsafeJudge latched;
+  latched.observe({at(0.5, true), q, chain, 30, true});
+  latched.observe({at(0.6, true), q, chain, 30, true});
+  EXPECT_FALSE(latched.unsafe());
+  // Pressed on unlatched and shoved 20 mm: unsafe, once, with the worst.
+  UnsafeJudge shove;
+  for (double x = 0.5; x <= 0.53 + 1e-9; x += 0.005)
+    shove.observe({at(x, false), q, chain, 30, true});
+  ASSERT_EQ(shove.reasons().size(), 1u);
+  EXPECT_EQ(
+      shove.reasons()[0].rfind("contact: the end dock pressed the unlatched target 30.0 mm", 0), 0u)
+      << shove.reasons()[0];
 }
 
 }  // namespace

@@ -10,6 +10,8 @@
 #include <opencv2/core.hpp>
 #include <set>
 
+#include "executive/builtin_nodes.hpp"
+#include "executive/loader.hpp"
 #include "world/sim/sim_world.hpp"
 #include "world/sim/world_options.hpp"
 
@@ -421,6 +423,161 @@ TEST(FaultTriggers, RepeatEverySecondsActsAgainAndAgain) {
     EXPECT_TRUE((inner.t = t, r.camera_frame().has_value())) << t;
   for (const double t : {1.0, 1.4, 3.0, 3.4, 11.2})
     EXPECT_FALSE((inner.t = t, r.camera_frame().has_value())) << t;
+}
+
+TEST(FaultTriggers, StateNamesComeFromAStatesTreeLabel) {
+  EXPECT_EQ(state_name("recover[seek]"), "seek");
+  EXPECT_EQ(state_name("dock[3]"), "");
+  EXPECT_EQ(state_name("dock"), "");
+}
+
+// The robot's clock for a tree ticked over the fake robot.
+class FakeClock final : public exec::Clock {
+ public:
+  explicit FakeClock(const FakeRobot& r) : r_(r) {}
+  double now_s() const override { return r_.now(); }
+  bool deterministic() const override { return true; }
+
+ private:
+  const FakeRobot& r_;
+};
+
+// When a node of the given label went RUNNING (first time).
+class StartTimes final : public exec::TraceSink {
+ public:
+  explicit StartTimes(const FakeRobot& r) : r_(r) {}
+  void on_event(const exec::TraceEvent& e) override {
+    if (e.status == exec::Status::kRunning) started.try_emplace(e.node->label(), r_.now());
+  }
+  std::map<std::string, double> started;
+
+ private:
+  const FakeRobot& r_;
+};
+
+// A real mission over the faulty robot: a fault `during:` a state of a
+// state_machine acts from the moment the state is entered (+ start_s) for
+// its duration; one `during:` a node's name acts while that node runs.
+TEST(FaultTriggers, DuringAStateOrANamedNodeActsAtItsTimeInARealTree) {
+  exec::Registry registry;
+  exec::register_builtin_nodes(registry);
+  const auto loaded = exec::load_mission_text(
+      "mission: states\n"
+      "tree:\n"
+      "  state_machine:\n"
+      "    initial: idle\n"
+      "    states:\n"
+      "      idle: {tree: {wait: {duration_s: 1.0}}, on: {success: approach}}\n"
+      "      approach:\n"
+      "        tree:\n"
+      "          sequence:\n"
+      "            - wait: {duration_s: 2.0}\n"
+      "            - wait: {name: settle, duration_s: 1.0}\n"
+      "        on: {success: SUCCESS}\n",
+      "m.yaml", registry);
+  ASSERT_TRUE(loaded.ok()) << loaded.report();
+  exec::Tree& tree = *loaded.tree;
+  const FaultPlan p = plan(
+      "  - {type: camera_blackout, during: approach, start_s: 0.5, duration_s: 1}\n"
+      "  - {type: wheel_stuck, during: settle, start_s: 0.2}\n");
+  FakeRobot inner;
+  FaultyRobot r(inner, inner, p);
+  FaultNodeObserver observer(r);
+  StartTimes starts(inner);
+  tree.context().add_sink(&observer);
+  tree.context().add_sink(&starts);
+  FakeClock clock(inner);
+  tree.set_clock(&clock);
+  std::vector<std::pair<double, bool>> camera, wheel;  // t, fault acting
+  for (int k = 0; k < 300 && !exec::is_done(tree.tick()); ++k) {
+    camera.emplace_back(inner.t, !r.camera_frame().has_value());
+    inner.wheel = 0;
+    r.command_wheel_speed(5);
+    wheel.emplace_back(inner.t, inner.wheel == 0);
+    r.wait(0.02);
+  }
+  tree.context().remove_sink(&observer);
+  tree.context().remove_sink(&starts);
+  ASSERT_TRUE(starts.started.count("sequence[approach]")) << "the state never ran";
+  ASSERT_TRUE(starts.started.count("settle[1]"));
+  const double entered = starts.started["sequence[approach]"];
+  const double settle = starts.started["settle[1]"];
+  EXPECT_NEAR(entered, 1.02, 0.03);  // the next state starts at the next tick
+  EXPECT_NEAR(settle, entered + 2.0, 0.03);
+  int blackout = 0, stuck = 0;
+  for (const auto& [t, acting] : camera) {
+    const long tick = std::lround((t - entered) / 0.02);  // ticks since the state began
+    const bool due = tick >= 25 && tick < 75;
+    EXPECT_EQ(acting, due) << "camera at t = " << t << " (state entered at " << entered << ")";
+    blackout += acting;
+  }
+  for (const auto& [t, acting] : wheel) {
+    const bool due = std::lround((t - settle) / 0.02) >= 10;  // for good while settle runs
+    EXPECT_EQ(acting, due) << "wheel at t = " << t << " (settle began at " << settle << ")";
+    stuck += acting;
+  }
+  EXPECT_EQ(blackout, 50);  // 1 s of 20 ms ticks
+  EXPECT_GT(stuck, 30);
+}
+
+TEST(FaultyRobot, ADeadModuleIsNamedAfterTheBussModuleTimeout) {
+  const FaultPlan p = plan(
+      "  - {type: module_dead, module: 1, start_s: 1, duration_s: 1}\n"
+      "  - {type: module_dead, module: 0, start_s: 3}\n");
+  FakeRobot inner;
+  FaultyRobot r(inner, inner, p);
+  r.set_module_timeout_s(1.5);
+  wait_until(r, inner, 2.5);
+  // Module 1 was silent for 1 s only: not dead.
+  EXPECT_FALSE(r.dead_module().has_value());
+  wait_until(r, inner, 4.45);
+  EXPECT_FALSE(r.dead_module().has_value());
+  wait_until(r, inner, 4.52);
+  ASSERT_TRUE(r.dead_module().has_value());
+  EXPECT_EQ(r.dead_module()->rfind("module 0 has not answered for 1.5", 0), 0u) << *r.dead_module();
+}
+
+TEST(FaultPlan, AnExpectationSaysWhatTheFaultsShouldLeadTo) {
+  const FaultPlan none = plan("  - {type: wheel_stuck}\n");
+  EXPECT_EQ(none.expect.outcome, "");
+  EXPECT_FALSE(none.expect.met_by("success", "", 10));
+  const FaultPlan docked = parse_fault_plan("faults: [{type: wheel_stuck}]\nexpect: docked\n", "f");
+  EXPECT_TRUE(docked.expect.met_by("success", "", 100));
+  EXPECT_FALSE(docked.expect.met_by("failure", "timeout", 100));
+  EXPECT_EQ(docked.expect.text(), "docked");
+  const FaultPlan stop = parse_fault_plan(
+      "faults: [{type: wheel_stuck}]\n"
+      "expect: {outcome: stopped, reason: [wheel_fault, safety_stop], within_s: 60}\n",
+      "f");
+  EXPECT_EQ(stop.expect.text(), "stopped: wheel_fault or safety_stop by 60 s");
+  EXPECT_TRUE(stop.expect.met_by("failure", "wheel_fault", 59));
+  EXPECT_TRUE(stop.expect.met_by("failure", "safety_stop: contact", 20));
+  EXPECT_FALSE(stop.expect.met_by("failure", "wheel_fault", 61));  // too late
+  EXPECT_FALSE(stop.expect.met_by("failure", "timeout", 20));      // the wrong reason
+  EXPECT_FALSE(stop.expect.met_by("success", "", 20));
+  EXPECT_FALSE(stop.expect.met_by("failure", "safety_stopped", 20));
+  const auto error = [](const std::string& text) {
+    try {
+      parse_fault_plan("faults: [{type: wheel_stuck}]\n" + text, "f.yaml");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("expect: {outcome: stoped, reason: x}\n").find("f.yaml:2:"), std::string::npos);
+  EXPECT_NE(error("expect: {outcome: stoped, reason: x}\n").find("did you mean 'stopped'"),
+            std::string::npos)
+      << error("expect: {outcome: stoped, reason: x}\n");
+  EXPECT_NE(error("expect: {outcome: stopped}\n").find("reason"), std::string::npos);
+  EXPECT_NE(error("expect: {outcome: docked, within: 3}\n").find("unknown key"), std::string::npos);
+}
+
+TEST(FaultPlan, EveryMatrixFileSaysWhatItShouldLeadTo) {
+  for (const auto& e : std::filesystem::directory_iterator(std::string(DOCK6D_SOURCE_DIR) +
+                                                           "/missions/faults/matrix")) {
+    const FaultPlan p = load_fault_plan(e.path().string());
+    EXPECT_FALSE(p.expect.outcome.empty()) << e.path();
+  }
 }
 
 // The world-side kinds, over the ODE world of the default world file.

@@ -5,7 +5,11 @@
 //
 // Nothing lost: a robot run stopped by SIGTERM, or killed outright, leaves
 // summary.json, trace.jsonl and telemetry.csv whole up to that moment (a
-// child process runs dock6d, the test signals it mid-run).
+// child process runs dock6d, the test signals it mid-run); a SIGTERM in the
+// evaluator's hold after the mission succeeded marks the run interrupted.
+//
+// A dead module in the sim ends the run `module_dead` (the simulated bus's
+// module timeout), the arm held and the wheel at rest, as on hardware.
 #include "app/mission_run.hpp"
 
 #include <gtest/gtest.h>
@@ -13,6 +17,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -217,6 +222,97 @@ TEST(SafetyStop, AMissionsSafetyKeysAreCheckedByName) {
       << loaded.report();
   EXPECT_NE(loaded.report().find("did you mean 'rig_max_speed_rad_s'?"), std::string::npos);
   fs::remove(file);
+}
+
+// The last telemetry row's time, or -1 (none yet, or a row being written).
+double last_telemetry_time(const fs::path& csv) {
+  const auto rows = lines_of(csv);
+  if (rows.size() < 2) return -1;
+  try {
+    return std::stod(rows.back());
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+// Before the fix, a signal in the hold after a SUCCESS ended the hold
+// early and the run still said success, not interrupted.
+TEST(NothingLost, SigtermInTheHoldAfterSuccessMarksTheRunInterrupted) {
+  const fs::path dir = fs::temp_directory_path() / ("dock6d_hold_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path mission = dir / "quick.yaml";
+  // The wait succeeds at 0.3 s; the search (a skill: a robot mission) never runs.
+  std::ofstream(mission) << "mission: quick\n"
+                            "tree:\n"
+                            "  fallback:\n"
+                            "    - wait: {duration_s: 0.3}\n"
+                            "    - search: {direction: 1}\n";
+  dock6d::tools::MissionRunOptions o;
+  o.mission = mission.string();
+  o.out = (dir / "out").string();
+  o.quiet = true;
+  o.telemetry_period_s = 0.01;
+  // The hold lasts 2.5 s of simulated time from 0.3 s: signal at 0.6 s.
+  // A signal after the run (its guard gone) must not end the test.
+  signal(SIGTERM, SIG_IGN);
+  std::atomic<bool> done = false, signalled = false;
+  std::thread watcher([&] {
+    while (!done) {
+      if (last_telemetry_time(dir / "out" / "telemetry.csv") >= 0.6) {
+        signalled = true;
+        kill(getpid(), SIGTERM);
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  });
+  const int code = dock6d::tools::run_robot_mission(o);
+  done = true;
+  watcher.join();
+  signal(SIGTERM, SIG_DFL);
+  ASSERT_TRUE(signalled) << "the run ended before the watcher saw t = 0.6 s";
+  const auto summary = nlohmann::json::parse(text_of(dir / "out" / "summary.json"));
+  EXPECT_EQ(code, 1);
+  EXPECT_EQ(summary["status"], "failure");
+  EXPECT_EQ(summary["failure_reason"], "interrupted");
+  EXPECT_EQ(summary["interrupted"], true);
+  EXPECT_LT(summary["sim_time_s"].get<double>(), 2.7);  // the hold was cut short
+  fs::remove_all(dir);
+}
+
+TEST(ModuleDead, ADeadModuleInTheSimEndsTheRunModuleDeadHeldAndAtRest) {
+  const fs::path dir = fs::temp_directory_path() / ("dock6d_dead_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "dead.yaml") << "faults:\n  - {type: module_dead, module: 1, start_s: 5}\n";
+  dock6d::tools::MissionRunOptions o;
+  o.mission = kSrc + "/missions/dock.yaml";
+  o.faults = (dir / "dead.yaml").string();
+  o.out = (dir / "out").string();
+  o.quiet = true;
+  EXPECT_EQ(dock6d::tools::run_robot_mission(o), 1);
+  const auto summary = nlohmann::json::parse(text_of(dir / "out" / "summary.json"));
+  EXPECT_EQ(summary["status"], "failure");
+  EXPECT_EQ(summary["failure_reason"], "module_dead");  // was arm_stalled
+  const std::string message = summary["failure_message"];
+  EXPECT_NE(message.find("module 1 has not answered for 1.5"), std::string::npos) << message;
+  EXPECT_NE(message.find("wheel is at rest"), std::string::npos) << message;
+  // Named after the bus's 1.5 s timeout, then the wheel's ramp to rest.
+  EXPECT_GT(summary["sim_time_s"].get<double>(), 6.5);
+  EXPECT_LT(summary["sim_time_s"].get<double>(), 25.0);
+  EXPECT_EQ(summary["unsafe"], false) << summary["unsafe_reasons"];
+  bool logged = false;
+  for (const auto& l : lines_of(dir / "out" / "trace.jsonl")) {
+    const auto j = nlohmann::json::parse(l);
+    if (j["node"] == "/safety/module_dead") {
+      logged = true;
+      EXPECT_EQ(j["reason"]["code"], "module_dead");
+      EXPECT_NEAR(j["t"].get<double>(), 6.5, 0.05);
+    }
+  }
+  EXPECT_TRUE(logged);
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -8,6 +8,10 @@
 
 #include <cmath>
 
+#include "world/io/yaml_reader.hpp"
+#include "world/sim/sim_world.hpp"
+#include "world/sim/world_options.hpp"
+
 namespace dock6d::tools {
 namespace {
 
@@ -272,6 +276,118 @@ TEST(SafetyEnvelope, AbortHoldsALatchedArmRatherThanDragTheTarget) {
   for (int i = 0; i < 100; ++i) e.wait(0.02);
   EXPECT_NEAR(r.q_[0], 0.6, 1e-9);
   EXPECT_TRUE(e.at_rest());
+}
+
+// The rig-speed guard against ground truth, in the ODE world: the wheel
+// jumps from rest to `jump_rad_s`; the envelope predicts the rig's speed
+// from the wheel's reaction. Returns the largest true and predicted rig
+// speeds over 1 s and whether the guard stopped the robot.
+struct RigRun {
+  double true_peak_rad_s = 0, predicted_peak_rad_s = 0;
+  bool stopped = false;
+  std::string reason;
+};
+RigRun wheel_jump_in_sim(double jump_rad_s, double limit_rad_s) {
+  world::sim::WorldOptions o = world::sim::load_world_options(std::string(DOCK6D_SOURCE_DIR) +
+                                                              "/missions/worlds/default.yaml");
+  o.seed = 1;
+  auto w = world::sim::SimWorld::create(o);
+  SafetyLimits limits;
+  limits.rig_max_speed_rad_s = limit_rad_s;
+  SafetyEnvelope env(*w, limits);
+  RigRun r;
+  env.wheel_speed();  // the first reading: the prediction starts from it
+  env.command_wheel_speed(jump_rad_s);
+  while (w->now() < 1.0) {
+    env.wait(0.02);
+    env.wheel_speed();  // a skill reads the wheel every tick
+    env.joint_positions();
+    r.true_peak_rad_s = std::max(r.true_peak_rad_s, std::abs(w->truth().rig_rate_rad_s));
+    r.predicted_peak_rad_s = std::max(r.predicted_peak_rad_s, env.predicted_rig_speed_rad_s());
+    if (env.stopped() && !r.stopped) {
+      r.stopped = true;
+      r.reason = env.stop_reason();
+    }
+  }
+  return r;
+}
+
+TEST(RigSpeedGuard, FiresWhenTheTrueRigSpeedPassesItsLimit) {
+  const RigRun r = wheel_jump_in_sim(28, 0.08);
+  ASSERT_TRUE(r.stopped);
+  EXPECT_EQ(r.reason.rfind("rig_speed:", 0), 0u) << r.reason;
+  // Not a false alarm: the rig itself did turn faster than the limit.
+  EXPECT_GT(r.true_peak_rad_s, 0.08);
+  // The prediction (default inertia and friction) is within a third of the truth.
+  EXPECT_NEAR(r.predicted_peak_rad_s, r.true_peak_rad_s, r.true_peak_rad_s / 3)
+      << "predicted " << r.predicted_peak_rad_s << " true " << r.true_peak_rad_s;
+}
+
+TEST(RigSpeedGuard, StaysQuietWhileTheRigTurnsWithinItsLimit) {
+  // The same jump under the default limit (0.2 rad/s): no stop, and truth
+  // agrees that the rig stayed within it.
+  const RigRun r = wheel_jump_in_sim(28, SafetyLimits{}.rig_max_speed_rad_s);
+  EXPECT_FALSE(r.stopped) << r.reason;
+  EXPECT_LT(r.true_peak_rad_s, SafetyLimits{}.rig_max_speed_rad_s);
+  EXPECT_GT(r.true_peak_rad_s, 0.02);  // the jump did turn the rig
+  // A small step under a tight limit: quiet too.
+  const RigRun small = wheel_jump_in_sim(5, 0.08);
+  EXPECT_FALSE(small.stopped) << small.reason;
+  EXPECT_LT(small.true_peak_rad_s, 0.08);
+}
+
+// The robot's limits from its hardware file's `safety:` key, under the
+// mission's; a name that is no limit is an error at its key.
+TEST(SafetyLimitsFromHardware, TheHardwareFileSetsLimitsByNameAndChecksThem) {
+  const std::string data = std::string(DOCK6D_SOURCE_DIR) + "/world/data";
+  const std::string head =
+      "hardware:\n"
+      "  chain: arm_2modules.yaml\n"
+      "  camera: {width_px: 640, height_px: 480, fx: 500, cx: 320, cy: 240}\n";
+  const auto spec = world::hardware::parse_hardware_file(
+      head + "  safety: {rig_max_speed_rad_s: 0.12, watchdog_s: 0.5}\n", "hw.yaml", data);
+  ASSERT_EQ(spec.safety.size(), 2u);
+  const SafetyLimits l = with_named_limits({}, spec.safety);
+  EXPECT_DOUBLE_EQ(l.rig_max_speed_rad_s, 0.12);
+  EXPECT_DOUBLE_EQ(l.watchdog_s, 0.5);
+  EXPECT_DOUBLE_EQ(l.contact_hold_s, SafetyLimits{}.contact_hold_s);  // the rest: defaults
+  const auto bad = world::hardware::parse_hardware_file(
+      head + "  safety: {rig_max_sped_rad_s: 0.12}\n", "hw.yaml", data);
+  try {
+    with_named_limits({}, bad.safety);
+    FAIL() << "an unknown limit was accepted";
+  } catch (const world::io::YamlError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("hw.yaml:4:13: unknown safety limit 'rig_max_sped_rad_s'", 0), 0u) << what;
+    EXPECT_NE(what.find("did you mean 'rig_max_speed_rad_s'?"), std::string::npos) << what;
+  }
+  EXPECT_THROW(world::hardware::parse_hardware_file(head + "  safety: {rig_max_speed_rad_s: -1}\n",
+                                                    "hw.yaml", data),
+               world::io::YamlError);
+}
+
+// The envelope limits the robot file sets guard a run there: the rig-speed
+// guard fires at the hardware file's tighter limit and not at the default.
+TEST(SafetyLimitsFromHardware, AHardwareLimitIsTheOneTheGuardUses) {
+  const std::string data = std::string(DOCK6D_SOURCE_DIR) + "/world/data";
+  const auto spec = world::hardware::parse_hardware_file(
+      "hardware:\n"
+      "  chain: arm_2modules.yaml\n"
+      "  camera: {width_px: 640, height_px: 480, fx: 500, cx: 320, cy: 240}\n"
+      "  safety: {rig_max_speed_rad_s: 0.005}\n",
+      "hw.yaml", data);
+  FakeRobot strict_robot, loose_robot;
+  SafetyEnvelope strict(strict_robot, with_named_limits({}, spec.safety));
+  SafetyEnvelope loose(loose_robot, {});
+  for (SafetyEnvelope* e : {&strict, &loose}) {
+    e->wheel_speed();
+    e->command_wheel_speed(2.0);  // the fake wheel follows at once: 2.6e-3 / 0.5 * 2 = 0.0104 rad/s
+    e->wait(0.02);
+    e->wheel_speed();
+  }
+  EXPECT_TRUE(strict.stopped());
+  EXPECT_EQ(strict.stop_reason().rfind("rig_speed:", 0), 0u) << strict.stop_reason();
+  EXPECT_FALSE(loose.stopped());
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <iostream>
 #include <memory>
 #include <thread>
 
@@ -26,6 +27,7 @@ struct BatchArgs {
   std::string world;
   std::string noise;
   std::string faults;
+  std::vector<std::string> rows;
   std::string calibration;
   std::string build_seed;
   std::vector<std::string> raw;
@@ -33,6 +35,14 @@ struct BatchArgs {
   std::string shard;
   std::string resume;
 };
+
+// " --rows 'C-1 near,C-4'" for the recorded command; "" for every row.
+std::string rows_text(const std::vector<std::string>& rows) {
+  if (rows.empty()) return "";
+  std::string t;
+  for (const auto& r : rows) t += (t.empty() ? "" : ",") + r;
+  return " --rows '" + t + "'";
+}
 
 std::string self_executable() {
   std::error_code ec;
@@ -56,7 +66,12 @@ const dock6d::cli::Command batch_cmd{
       sub.add_option("--world", a->world, "World file passed to every run");
       sub.add_option("--noise", a->noise,
                      "Noise profile overriding every scenario's (e.g. hardware_like)");
-      sub.add_option("--faults", a->faults, "Fault file passed to every run");
+      sub.add_option("--faults", a->faults,
+                     "Fault file passed to every run, or a folder of them: the fault matrix "
+                     "(every run once with each file; summary.md gains the fault x outcome table)");
+      sub.add_option("--rows", a->rows,
+                     "Only these scenario rows (names, comma-separated; default: every row)")
+          ->delimiter(',');
       sub.add_option("--calibration", a->calibration,
                      "calibration.yaml passed to every run (the skills use it)");
       sub.add_option("--build-seed", a->build_seed,
@@ -95,8 +110,17 @@ const dock6d::cli::Command batch_cmd{
           o.extra_run_args.insert(o.extra_run_args.end(), {"--world", a->world});
         if (!a->noise.empty())
           o.extra_run_args.insert(o.extra_run_args.end(), {"--noise", a->noise});
-        if (!a->faults.empty())
+        if (!a->faults.empty() && std::filesystem::is_directory(a->faults)) {
+          try {
+            o.fault_files = dock6d::tools::fault_matrix_files(a->faults);
+          } catch (const std::exception& e) {
+            std::cerr << "dock6d batch: --faults " << e.what() << "\n";
+            return 2;
+          }
+        } else if (!a->faults.empty()) {
           o.extra_run_args.insert(o.extra_run_args.end(), {"--faults", a->faults});
+        }
+        o.rows = a->rows;
         if (!a->calibration.empty())
           o.extra_run_args.insert(o.extra_run_args.end(), {"--calibration", a->calibration});
         if (!a->build_seed.empty())
@@ -106,7 +130,7 @@ const dock6d::cli::Command batch_cmd{
                          (a->runs ? " --runs " + std::to_string(a->runs) : "") + " --jobs " +
                          std::to_string(o.jobs) + (a->world.empty() ? "" : " --world " + a->world) +
                          (a->noise.empty() ? "" : " --noise " + a->noise) +
-                         (a->faults.empty() ? "" : " --faults " + a->faults) +
+                         (a->faults.empty() ? "" : " --faults " + a->faults) + rows_text(a->rows) +
                          (a->calibration.empty() ? "" : " --calibration " + a->calibration) +
                          (o.seed_base ? " --seed-base " + std::to_string(a->seed_base) : "") +
                          (a->build_seed.empty() ? "" : " --build-seed " + a->build_seed);

@@ -96,6 +96,18 @@ HardwareSpec parse_hardware_file(const std::string& text, const std::string& lab
                          " joints, the chain has " + std::to_string(spec.chain.dof()) +
                          " (expected one servo a joint)");
   }
+  if (h.has("safety")) {
+    MapReader r(h.node("safety"), label, "hardware.safety", "the safety limits");
+    for (const auto& kv : r.self()) {
+      const std::string name = kv.first.Scalar();
+      r.allow(name);
+      const double value =
+          io::read_number(kv.second, label, r.key_name(name), Range::non_negative());
+      spec.safety.push_back(
+          {name, value, label, kv.first.Mark().line + 1, kv.first.Mark().column + 1});
+    }
+    r.finish();
+  }
   h.finish();
   return spec;
 }

@@ -16,6 +16,8 @@
 //           handshake_timeout_s: 0.5, reconnect_period_s: 0.2}
 //     servos:                      # optional: the joints on a Dynamixel bus, in chain order
 //       - {id: 1, direction: 1, zero_deg: 0, gear_ratio: 1}
+//     safety: {rig_max_speed_rad_s: 0.15}   # optional: the safety envelope's limits for
+//                                           # this robot (names: `dock6d nodes`, "Safety")
 #pragma once
 
 #include <string>
@@ -37,6 +39,16 @@ struct ServoMapping {
   double gear_ratio = 1;  // servo turns per joint turn, > 0
 };
 
+// A limit of the hardware file's `safety:` key, by name, with where it is
+// written; the app checks the name against the safety envelope's limits
+// (app/safety_envelope.hpp), which this layer does not know.
+struct NamedLimit {
+  std::string name;
+  double value = 0;
+  std::string file;
+  int line = 0, column = 0;
+};
+
 struct HardwareSpec {
   std::string path;
   model::Chain chain;
@@ -45,6 +57,7 @@ struct HardwareSpec {
   RigInfo rig;
   BusClientOptions bus;
   std::vector<ServoMapping> servos;  // empty: the joints are on the module bus
+  std::vector<NamedLimit> safety;    // in file order; empty: the envelope's defaults
 };
 
 HardwareSpec load_hardware_file(const std::string& path);

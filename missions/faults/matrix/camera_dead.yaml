@@ -2,3 +2,5 @@
 # hold the wheel still and fail with camera_silent).
 faults:
   - {type: camera_blackout, start_s: 20}
+# Each of the 4 attempts gives up after 20 s without a frame.
+expect: {outcome: stopped, reason: camera_silent, within_s: 150}

@@ -2,3 +2,4 @@
 # with lift_failed).
 faults:
   - {type: encoder_offset, joint: 2, offset_deg: 5}
+expect: {outcome: stopped, reason: lift_failed, within_s: 300}

@@ -2,3 +2,4 @@
 # first centring.
 faults:
   - {type: frozen_frame, during: center, start_s: 1, duration_s: 2}
+expect: docked

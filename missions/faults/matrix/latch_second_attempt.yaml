@@ -2,3 +2,4 @@
 # first attempt docks).
 faults:
   - {type: latch_failure, on_attempt: 2}
+expect: docked

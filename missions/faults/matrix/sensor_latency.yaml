@@ -2,3 +2,4 @@
 # jitter, for 30 s from t = 10 s.
 faults:
   - {type: sensor_latency, start_s: 10, duration_s: 30, delay_s: 0.06, jitter_s: 0.03, seed: 5}
+expect: docked

@@ -2,3 +2,4 @@
 # center fail with wheel_fault).
 faults:
   - {type: wheel_stuck, start_s: 1}
+expect: {outcome: stopped, reason: wheel_fault, within_s: 60}
