@@ -237,14 +237,14 @@ TEST_F(BatchRunner, AFaultMatrixRunsTheRowsOnceWithEachFileAndTablesTheOutcomes)
             std::string::npos)
       << md;
   EXPECT_NE(md.find("Recoverable faults (expect: docked): 1/2 docked (50.0 %"), std::string::npos);
-  const std::string csv = testing_read(dir_ / "matrix" / "results.csv");
+  const std::string csv = csv_without_wall_time("matrix");
   EXPECT_NE(csv.find(o.fault_files[1]), std::string::npos);
   // --resume of the finished matrix keeps every run and writes the same table.
   const auto before = ran("matrix/runs");
   o.resume = true;
   EXPECT_EQ(batch_main(o), 1);
   EXPECT_EQ(ran("matrix/runs"), before);
-  EXPECT_EQ(testing_read(dir_ / "matrix" / "results.csv"), csv);
+  EXPECT_EQ(csv_without_wall_time("matrix"), csv);
   // A row that is not in the file: exit 2 with a did-you-mean.
   o.resume = false;
   o.rows = {"C-2 lef"};

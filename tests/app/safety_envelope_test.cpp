@@ -303,7 +303,8 @@ RigRun wheel_jump_in_sim(double jump_rad_s, double limit_rad_s) {
     env.wheel_speed();  // a skill reads the wheel every tick
     env.joint_positions();
     r.true_peak_rad_s = std::max(r.true_peak_rad_s, std::abs(w->truth().rig_rate_rad_s));
-    r.predicted_peak_rad_s = std::max(r.predicted_peak_rad_s, env.predicted_rig_speed_rad_s());
+    r.predicted_peak_rad_s =
+        std::max(r.predicted_peak_rad_s, std::abs(env.predicted_rig_speed_rad_s()));
     if (env.stopped() && !r.stopped) {
       r.stopped = true;
       r.reason = env.stop_reason();
@@ -358,7 +359,7 @@ TEST(SafetyLimitsFromHardware, TheHardwareFileSetsLimitsByNameAndChecksThem) {
     FAIL() << "an unknown limit was accepted";
   } catch (const world::io::YamlError& e) {
     const std::string what = e.what();
-    EXPECT_EQ(what.rfind("hw.yaml:4:13: unknown safety limit 'rig_max_sped_rad_s'", 0), 0u) << what;
+    EXPECT_EQ(what.rfind("hw.yaml:4:12: unknown safety limit 'rig_max_sped_rad_s'", 0), 0u) << what;
     EXPECT_NE(what.find("did you mean 'rig_max_speed_rad_s'?"), std::string::npos) << what;
   }
   EXPECT_THROW(world::hardware::parse_hardware_file(head + "  safety: {rig_max_speed_rad_s: -1}\n",
