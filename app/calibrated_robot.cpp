@@ -21,7 +21,7 @@ calibration::CalibrationFile load_robot_calibration(const std::string& path,
 }
 
 CalibratedRobot::CalibratedRobot(world::Robot& inner, calibration::CalibrationFile calibration)
-    : inner_(inner), calibration_(std::move(calibration)) {
+    : ForwardingRobot(inner), calibration_(std::move(calibration)) {
   if (calibration_.kind == "chain" && calibration_.joint_offsets_rad.size() != inner_.chain().dof())
     throw std::invalid_argument(
         fmt::format("CalibratedRobot: the calibration has {} joint offsets, the chain {} joints",
@@ -61,13 +61,10 @@ Eigen::VectorXd CalibratedRobot::to_encoder(const Eigen::VectorXd& target_rad) c
   return target_rad.size() == o.size() ? Eigen::VectorXd(target_rad - o) : target_rad;
 }
 
-void CalibratedRobot::command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) {
-  inner_.command_joints(to_encoder(target_rad), max_speed_rad_s);
-}
-
-void CalibratedRobot::command_joints_at(const Eigen::VectorXd& target_rad,
-                                        const Eigen::VectorXd& max_speed_rad_s) {
-  inner_.command_joints_at(to_encoder(target_rad), max_speed_rad_s);
+void CalibratedRobot::forward_joints(const world::JointCommand& command) {
+  world::JointCommand c = command;
+  c.target_rad = to_encoder(command.target_rad);
+  c.send_to(inner_);
 }
 
 }  // namespace dock6d::tools

@@ -24,7 +24,7 @@
 #include <string>
 
 #include "calibration/calibration_file.hpp"
-#include "world/robot.hpp"
+#include "world/forwarding_robot.hpp"
 
 namespace dock6d::tools {
 
@@ -35,29 +35,16 @@ namespace dock6d::tools {
 calibration::CalibrationFile load_robot_calibration(const std::string& path,
                                                     const world::Robot& robot);
 
-class CalibratedRobot final : public world::Robot {
+class CalibratedRobot final : public world::ForwardingRobot {
  public:
   // `inner` must outlive this. Throws std::invalid_argument when a chain
   // calibration's joint count is not the inner chain's.
   CalibratedRobot(world::Robot& inner, calibration::CalibrationFile calibration);
 
-  double now() const override { return inner_.now(); }
-  void wait(double dt_s) override { inner_.wait(dt_s); }
+  // The calls the calibration changes; the others go to `inner` unchanged.
   Eigen::VectorXd joint_positions() const override;
-  void command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) override;
-  void command_joints_at(const Eigen::VectorXd& target_rad,
-                         const Eigen::VectorXd& max_speed_rad_s) override;
-  double wheel_speed() const override { return inner_.wheel_speed(); }
-  void command_wheel_speed(double rad_s) override { inner_.command_wheel_speed(rad_s); }
-  std::optional<world::CameraFrame> camera_frame() override { return inner_.camera_frame(); }
   world::CameraIntrinsics camera_intrinsics() const override { return calibration_.intrinsics; }
-  void command_latch(bool latch) override { inner_.command_latch(latch); }
-  world::DockStatus dock_status() const override { return inner_.dock_status(); }
   const world::model::Chain& chain() const override;
-  bool aggregate_latched_module(std::string* why_not) override {
-    return inner_.aggregate_latched_module(why_not);
-  }
-  world::RigInfo rig() const override { return inner_.rig(); }
 
   // The zero offsets applied now (q_true = q_reported + offset), one per
   // joint of the current chain (0 for joints the file does not cover).
@@ -65,8 +52,9 @@ class CalibratedRobot final : public world::Robot {
   const calibration::CalibrationFile& calibration() const { return calibration_; }
 
  private:
+  // A commanded angle q goes to the encoder as q - offset.
+  void forward_joints(const world::JointCommand& command) override;
   Eigen::VectorXd to_encoder(const Eigen::VectorXd& target_rad) const;
-  world::Robot& inner_;
   calibration::CalibrationFile calibration_;
   // The calibrated chain, rebuilt from the inner one when that grows.
   mutable world::model::Chain chain_;

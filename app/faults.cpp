@@ -195,7 +195,7 @@ void check_fault_plan(const FaultPlan& plan, const std::set<std::string>& node_n
 
 FaultyRobot::FaultyRobot(world::Robot& inner, const world::GroundTruth& truth,
                          const FaultPlan& plan)
-    : inner_(inner), truth_(truth), plan_(plan), drift_rad_(plan.faults.size(), 0.0) {
+    : ForwardingRobot(inner), truth_(truth), plan_(plan), drift_rad_(plan.faults.size(), 0.0) {
   std::uint64_t seed = 1;
   for (const auto& f : plan.faults)
     if (f.type == "command_latency" || f.type == "sensor_latency") {
@@ -281,7 +281,7 @@ void FaultyRobot::wait(double dt_s) {
       }
     }
   }
-  if (changed && last_target_rad_) send_joints();
+  if (changed && last_joints_) send_joints();
 
   // Encoder drift grows while its fault acts.
   for (std::size_t i = 0; i < plan_.faults.size(); ++i)
@@ -359,34 +359,17 @@ void FaultyRobot::deliver(std::function<void()> command) {
 }
 
 void FaultyRobot::send_joints() {
-  Eigen::VectorXd q = *last_target_rad_;
+  world::JointCommand c = *last_joints_;
   for (const auto& [j, held] : held_at_)
-    if (j < q.size()) q[j] = held;
-  const Eigen::VectorXd speed = last_speed_rad_s_;
-  if (last_scalar_speed_) {
-    deliver([this, q, s = speed[0]] { inner_.command_joints(q, s); });
-  } else {
-    deliver([this, q, speed] { inner_.command_joints_at(q, speed); });
-  }
+    if (j < c.target_rad.size()) c.target_rad[j] = held;
+  deliver([this, c] { c.send_to(inner_); });
 }
 
-void FaultyRobot::command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) {
+void FaultyRobot::forward_joints(const world::JointCommand& command) {
   // The miscalibrated encoder: what the skill commands is off the same way.
-  Eigen::VectorXd q = target_rad;
-  for (int j = 0; j < q.size(); ++j) q[j] -= encoder_bias(j);
-  last_target_rad_ = q;
-  last_speed_rad_s_ = Eigen::VectorXd::Constant(1, max_speed_rad_s);
-  last_scalar_speed_ = true;
-  send_joints();
-}
-
-void FaultyRobot::command_joints_at(const Eigen::VectorXd& target_rad,
-                                    const Eigen::VectorXd& max_speed_rad_s) {
-  Eigen::VectorXd q = target_rad;
-  for (int j = 0; j < q.size(); ++j) q[j] -= encoder_bias(j);
-  last_target_rad_ = q;
-  last_speed_rad_s_ = max_speed_rad_s;
-  last_scalar_speed_ = false;
+  world::JointCommand c = command;
+  for (int j = 0; j < c.target_rad.size(); ++j) c.target_rad[j] -= encoder_bias(j);
+  last_joints_ = c;
   send_joints();
 }
 

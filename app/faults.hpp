@@ -35,8 +35,8 @@
 #include <vector>
 
 #include "executive/node.hpp"
+#include "world/forwarding_robot.hpp"
 #include "world/ground_truth.hpp"
-#include "world/robot.hpp"
 
 namespace dock6d::world::sim {
 class SimWorld;
@@ -105,26 +105,16 @@ void check_fault_plan(const FaultPlan& plan, const std::set<std::string>& node_n
 // target_nudge, rig_disturbance, joint_limp) and must be called once a
 // control tick. Time moves only in wait(), which also delivers delayed
 // commands and records delayed readings.
-class FaultyRobot final : public world::Robot {
+class FaultyRobot final : public world::ForwardingRobot {
  public:
   FaultyRobot(world::Robot& inner, const world::GroundTruth& truth, const FaultPlan& plan);
-  double now() const override { return inner_.now(); }
+  // The calls the faults act on; the others go to `inner` unchanged.
   void wait(double dt_s) override;
   Eigen::VectorXd joint_positions() const override;
-  void command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) override;
-  void command_joints_at(const Eigen::VectorXd& target_rad,
-                         const Eigen::VectorXd& max_speed_rad_s) override;
   double wheel_speed() const override;
   void command_wheel_speed(double rad_s) override;
   std::optional<world::CameraFrame> camera_frame() override;
-  world::CameraIntrinsics camera_intrinsics() const override { return inner_.camera_intrinsics(); }
   void command_latch(bool latch) override;
-  world::DockStatus dock_status() const override { return inner_.dock_status(); }
-  const world::model::Chain& chain() const override { return inner_.chain(); }
-  bool aggregate_latched_module(std::string* why_not) override {
-    return inner_.aggregate_latched_module(why_not);
-  }
-  world::RigInfo rig() const override { return inner_.rig(); }
 
   // The world-side faults due now. `world` is the world `inner` is.
   void apply_to_world(world::sim::SimWorld& world);
@@ -136,6 +126,8 @@ class FaultyRobot final : public world::Robot {
   int dock_attempts() const { return dock_attempts_; }
 
  private:
+  // Both joint commands: off by the encoder faults, held joints held.
+  void forward_joints(const world::JointCommand& command) override;
   // An occurrence of a fault: it acts now; `id` tells occurrences apart
   // (impulses fire once each) and `began_s` is when this one began.
   struct Occurrence {
@@ -151,7 +143,6 @@ class FaultyRobot final : public world::Robot {
   void record_readings();                       // for the sensor latency
   double reading_delay_s(const Fault& f);
 
-  world::Robot& inner_;
   const world::GroundTruth& truth_;
   const FaultPlan& plan_;
   int latch_commands_ = 0;
@@ -167,12 +158,9 @@ class FaultyRobot final : public world::Robot {
   std::vector<double> drift_rad_;  // encoder_drift accumulated, per fault
   std::map<int, double> held_at_;  // joint -> where it stopped (stalled or in a dead module)
   std::set<int> dead_joints_;      // those of a dead module: their encoders keep saying it
-  std::optional<Eigen::VectorXd>
-      last_target_rad_;  // the skills' last joint command (inner's terms)
-  Eigen::VectorXd last_speed_rad_s_;
-  bool last_scalar_speed_ = true;             // command_joints (one speed) or command_joints_at
-  std::map<std::size_t, long long> fired_;    // impulse fault index -> last occurrence fired
-  std::optional<world::CameraFrame> frozen_;  // frozen_frame: the image it shows
+  std::optional<world::JointCommand> last_joints_;  // the skills' last one (inner's terms)
+  std::map<std::size_t, long long> fired_;          // impulse fault index -> last occurrence fired
+  std::optional<world::CameraFrame> frozen_;        // frozen_frame: the image it shows
   // Latencies.
   struct Pending {
     double due_s;

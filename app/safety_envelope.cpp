@@ -60,7 +60,7 @@ const std::vector<SafetyLimitField>& safety_limit_fields() {
 }
 
 SafetyEnvelope::SafetyEnvelope(world::Robot& inner, SafetyLimits limits)
-    : inner_(inner), limits_(limits) {}
+    : ForwardingRobot(inner), limits_(limits) {}
 
 void SafetyEnvelope::note(const std::string& guard, const std::string& cause, bool stop) {
   events_.push_back({inner_.now(), guard, cause, stop});
@@ -125,29 +125,21 @@ double SafetyEnvelope::clamp_speed(int joint, double rad_s) const {
   return std::max(rad_s, 0.0);
 }
 
-void SafetyEnvelope::command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) {
+void SafetyEnvelope::forward_joints(const world::JointCommand& command) {
   touched(inner_.now());
   if (stopped_) return;
   holding_ = false;
-  sent_rad_ = clamp_targets(target_rad);
-  setpoint_rad_s_ = Eigen::VectorXd::Constant(sent_rad_.size(), std::max(max_speed_rad_s, 0.0));
+  sent_rad_ = clamp_targets(command.target_rad);
+  setpoint_rad_s_ =
+      command.per_joint
+          ? command.max_speed_rad_s
+          : Eigen::VectorXd::Constant(sent_rad_.size(), std::max(command.max_speed_rad_s[0], 0.0));
   for (int i = 0; i < setpoint_rad_s_.size(); ++i)
     setpoint_rad_s_[i] = clamp_speed(i, setpoint_rad_s_[i]);
   if (setpoint_rad_.size() != sent_rad_.size()) setpoint_rad_ = last_q_or(Eigen::VectorXd());
-  inner_.command_joints(sent_rad_, max_speed_rad_s);
-}
-
-void SafetyEnvelope::command_joints_at(const Eigen::VectorXd& target_rad,
-                                       const Eigen::VectorXd& max_speed_rad_s) {
-  touched(inner_.now());
-  if (stopped_) return;
-  holding_ = false;
-  sent_rad_ = clamp_targets(target_rad);
-  setpoint_rad_s_ = max_speed_rad_s;
-  for (int i = 0; i < setpoint_rad_s_.size(); ++i)
-    setpoint_rad_s_[i] = clamp_speed(i, setpoint_rad_s_[i]);
-  if (setpoint_rad_.size() != sent_rad_.size()) setpoint_rad_ = last_q_or(Eigen::VectorXd());
-  inner_.command_joints_at(sent_rad_, max_speed_rad_s);
+  world::JointCommand sent = command;
+  sent.target_rad = sent_rad_;
+  sent.send_to(inner_);
 }
 
 Eigen::VectorXd SafetyEnvelope::last_q_or(const Eigen::VectorXd& fallback) const {

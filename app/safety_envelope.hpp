@@ -38,7 +38,7 @@
 #include <string>
 #include <vector>
 
-#include "world/robot.hpp"
+#include "world/forwarding_robot.hpp"
 
 namespace dock6d::tools {
 
@@ -65,7 +65,7 @@ struct SafetyLimitField {
 };
 const std::vector<SafetyLimitField>& safety_limit_fields();
 
-class SafetyEnvelope final : public world::Robot {
+class SafetyEnvelope final : public world::ForwardingRobot {
  public:
   struct Event {
     double t_s = 0;
@@ -76,21 +76,16 @@ class SafetyEnvelope final : public world::Robot {
 
   explicit SafetyEnvelope(world::Robot& inner, SafetyLimits limits = {});
 
-  double now() const override { return inner_.now(); }
+  // The calls the envelope guards; now(), camera_intrinsics(), chain() and
+  // rig() go to `inner` unchanged.
   void wait(double dt_s) override;
   Eigen::VectorXd joint_positions() const override;
-  void command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) override;
-  void command_joints_at(const Eigen::VectorXd& target_rad,
-                         const Eigen::VectorXd& max_speed_rad_s) override;
   double wheel_speed() const override;
   void command_wheel_speed(double rad_s) override;
   std::optional<world::CameraFrame> camera_frame() override;
-  world::CameraIntrinsics camera_intrinsics() const override { return inner_.camera_intrinsics(); }
   void command_latch(bool latch) override;
   world::DockStatus dock_status() const override;
-  const world::model::Chain& chain() const override { return inner_.chain(); }
   bool aggregate_latched_module(std::string* why_not) override;
-  world::RigInfo rig() const override { return inner_.rig(); }
 
   // The abort: from a guard, or from outside (the run loop on a dead module).
   // A second stop keeps the first cause.
@@ -107,6 +102,9 @@ class SafetyEnvelope final : public world::Robot {
   const SafetyLimits& limits() const { return limits_; }
 
  private:
+  // Both joint commands: targets clamped into the limits, speeds to the
+  // joints' (unless stopped: then ignored).
+  void forward_joints(const world::JointCommand& command) override;
   void note(const std::string& guard, const std::string& cause, bool stop = false);
   void touched(double t_s) { last_call_s_ = t_s; }
   Eigen::VectorXd clamp_targets(const Eigen::VectorXd& target_rad);
@@ -119,7 +117,6 @@ class SafetyEnvelope final : public world::Robot {
   void guard(double dt_s);
   void abort_step(double dt_s);
 
-  world::Robot& inner_;
   SafetyLimits limits_;
   std::vector<Event> events_;
   // The arm.
