@@ -14,6 +14,7 @@
 #include "app/interrupt_guard.hpp"
 #include "app/mission_run.hpp"
 #include "app/results.hpp"
+#include "app/robot_clock.hpp"
 #include "app/safety_envelope.hpp"
 #include "executive/loader.hpp"
 #include "executive/trace.hpp"
@@ -26,16 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace hw = world::hardware;
-
-class WallClock final : public exec::Clock {
- public:
-  explicit WallClock(const world::Robot& r) : robot_(r) {}
-  double now_s() const override { return robot_.now(); }
-  bool deterministic() const override { return false; }
-
- private:
-  const world::Robot& robot_;
-};
 
 std::string mission_folder(const std::string& mission) {
   const fs::path p = fs::path(mission).parent_path();
@@ -120,7 +111,7 @@ int run_hardware_mission(const HardwareRunOptions& o) {
     }
   }
   context.bind(calibrated ? static_cast<world::Robot&>(*calibrated) : safe, target);
-  WallClock clock(*robot);
+  RobotClock clock(*robot, /*deterministic=*/false);  // the wall clock
   tree.set_clock(&clock);
 
   std::ofstream trace_file;

@@ -18,6 +18,7 @@
 #include "app/interrupt_guard.hpp"
 #include "app/provenance.hpp"
 #include "app/results.hpp"
+#include "app/robot_clock.hpp"
 #include "app/safety_envelope.hpp"
 #include "app/scenario.hpp"
 #include "calibration/synthetic_dataset.hpp"
@@ -32,17 +33,6 @@ namespace dock6d::tools {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The tree's clock is the robot's: time moves only when the world steps.
-class RobotClock final : public exec::Clock {
- public:
-  explicit RobotClock(const world::Robot& robot) : robot_(robot) {}
-  double now_s() const override { return robot_.now(); }
-  bool deterministic() const override { return true; }
-
- private:
-  const world::Robot& robot_;
-};
 
 // Node types of a loaded tree, subtrees included (their roots are children).
 void collect_types(const exec::Node& n, std::set<std::string>& out) {
@@ -607,7 +597,7 @@ int run_robot_mission(const MissionRunOptions& o) {
     record.summary.calibration_error =
         given_against_build(*world, skills_robot, calibrated ? &*calibrated : nullptr);
     context.bind(skills_robot, target_info(in.world_options.target_module));
-    RobotClock clock(robot);
+    RobotClock clock(robot, /*deterministic=*/true);  // time moves when the world steps
     tree.set_clock(&clock);
     RunOutputs outputs;
     outputs.open(o, record, tree, *world);
