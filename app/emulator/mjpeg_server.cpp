@@ -34,20 +34,25 @@ bool read_request(asio::ip::tcp::socket& s) {
 }  // namespace
 
 MjpegServer::MjpegServer(std::uint16_t port, int jpeg_quality)
-    : acceptor_(io_, {asio::ip::make_address("127.0.0.1"), port}), quality_(jpeg_quality) {
-  port_ = acceptor_.local_endpoint().port();
-  acceptor_.non_blocking(true);
-  thread_ = std::thread([this] { serve(); });
+    : server_(port), quality_(jpeg_quality) {
+  server_.start(
+      [this](asio::ip::tcp::socket& s) {
+        std::error_code ec;
+        s.non_blocking(false);
+        s.set_option(asio::ip::tcp::no_delay(true), ec);
+        if (read_request(s)) stream_to(s);
+      },
+      std::chrono::milliseconds(5));
 }
 
 MjpegServer::~MjpegServer() {
-  stop_.store(true);
+  server_.request_stop();
   cv_.notify_all();
-  thread_.join();
+  server_.stop();
 }
 
 std::string MjpegServer::url() const {
-  return "http://127.0.0.1:" + std::to_string(port_) + "/camera.mjpg";
+  return "http://127.0.0.1:" + std::to_string(server_.port()) + "/camera.mjpg";
 }
 
 void MjpegServer::publish(const cv::Mat& bgr) {
@@ -61,21 +66,6 @@ void MjpegServer::publish(const cv::Mat& bgr) {
   cv_.notify_all();
 }
 
-void MjpegServer::serve() {
-  while (!stop_.load()) {
-    asio::ip::tcp::socket s(io_);
-    std::error_code ec;
-    acceptor_.accept(s, ec);
-    if (ec) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      continue;
-    }
-    s.non_blocking(false);
-    s.set_option(asio::ip::tcp::no_delay(true), ec);
-    if (read_request(s)) stream_to(s);
-  }
-}
-
 void MjpegServer::stream_to(asio::ip::tcp::socket& s) {
   std::error_code ec;
   const std::string head = std::string("HTTP/1.0 200 OK\r\n") +
@@ -83,13 +73,13 @@ void MjpegServer::stream_to(asio::ip::tcp::socket& s) {
                            "\r\nCache-Control: no-cache\r\nConnection: close\r\n\r\n";
   asio::write(s, asio::buffer(head), ec);
   std::uint64_t sent = 0;
-  while (!ec && !stop_.load()) {
+  while (!ec && !server_.stopping()) {
     std::vector<std::uint8_t> jpeg;
     {
       std::unique_lock lock(mutex_);
       cv_.wait_for(lock, std::chrono::milliseconds(100),
-                   [&] { return stop_.load() || jpeg_sequence_ != sent; });
-      if (stop_.load()) return;
+                   [&] { return server_.stopping() || jpeg_sequence_ != sent; });
+      if (server_.stopping()) return;
       if (jpeg_sequence_ == sent) continue;
       sent = jpeg_sequence_;
       jpeg = jpeg_;

@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "app/emulator/loopback_server.hpp"
+
 namespace dock6d::tools::emulator {
 
 class MjpegServer {
@@ -26,21 +28,16 @@ class MjpegServer {
   MjpegServer(const MjpegServer&) = delete;
   MjpegServer& operator=(const MjpegServer&) = delete;
 
-  std::uint16_t port() const { return port_; }
+  std::uint16_t port() const { return server_.port(); }
   std::string url() const;  // http://127.0.0.1:PORT/camera.mjpg
   // Encodes and queues the frame (BGR) for the clients.
   void publish(const cv::Mat& bgr);
   std::uint64_t frames_sent() const { return frames_sent_.load(); }
 
  private:
-  void serve();
   void stream_to(asio::ip::tcp::socket& s);
-  asio::io_context io_;
-  asio::ip::tcp::acceptor acceptor_;
-  std::uint16_t port_ = 0;
+  LoopbackServer server_;
   int quality_;
-  std::thread thread_;
-  std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> frames_sent_{0};
   std::mutex mutex_;
   std::condition_variable cv_;

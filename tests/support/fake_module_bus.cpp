@@ -8,20 +8,20 @@ namespace dock6d::testing {
 namespace bus = world::hardware::bus;
 using Clock = std::chrono::steady_clock;
 
-FakeModuleBus::FakeModuleBus(int arm_modules)
-    : acceptor_(io_, {asio::ip::make_address("127.0.0.1"), 0}), arm_modules_(arm_modules) {
-  port_ = acceptor_.local_endpoint().port();
+FakeModuleBus::FakeModuleBus(int arm_modules) : server_(0), arm_modules_(arm_modules) {
   q_.assign(3 * arm_modules, 0.0);
   target_ = q_;
   speed_.assign(q_.size(), 0.0);
-  acceptor_.non_blocking(true);
-  thread_ = std::thread([this] { serve(); });
+  server_.start(
+      [this](asio::ip::tcp::socket& s) {
+        ++connections_;
+        drop_.store(false);
+        session(s);
+      },
+      std::chrono::milliseconds(2));
 }
 
-FakeModuleBus::~FakeModuleBus() {
-  stop_.store(true);
-  thread_.join();
-}
+FakeModuleBus::~FakeModuleBus() { server_.stop(); }
 
 double FakeModuleBus::wheel_speed() const {
   std::lock_guard l(mutex_);
@@ -31,21 +31,6 @@ double FakeModuleBus::wheel_speed() const {
 std::vector<double> FakeModuleBus::joints() const {
   std::lock_guard l(mutex_);
   return q_;
-}
-
-void FakeModuleBus::serve() {
-  while (!stop_.load()) {
-    asio::ip::tcp::socket s(io_);
-    std::error_code ec;
-    acceptor_.accept(s, ec);
-    if (ec) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      continue;
-    }
-    ++connections_;
-    drop_.store(false);
-    session(s);
-  }
 }
 
 void FakeModuleBus::session(asio::ip::tcp::socket& s) {
@@ -67,7 +52,7 @@ void FakeModuleBus::session(asio::ip::tcp::socket& s) {
   };
   auto last = Clock::now();
   auto next_state = last;
-  while (!stop_.load() && !drop_.load()) {
+  while (!server_.stopping() && !drop_.load()) {
     std::uint8_t buf[2048];
     std::error_code ec;
     const std::size_t n = s.read_some(asio::buffer(buf), ec);

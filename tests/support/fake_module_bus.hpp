@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/emulator/loopback_server.hpp"
 #include "world/hardware/bus_protocol.hpp"
 
 namespace dock6d::testing {
@@ -19,8 +20,8 @@ class FakeModuleBus {
  public:
   explicit FakeModuleBus(int arm_modules = 2);
   ~FakeModuleBus();
-  std::uint16_t port() const { return port_; }
-  std::string url() const { return "tcp://127.0.0.1:" + std::to_string(port_); }
+  std::uint16_t port() const { return server_.port(); }
+  std::string url() const { return "tcp://127.0.0.1:" + std::to_string(server_.port()); }
   void set_silent(bool s) { silent_.store(s); }
   // Closes the current connection (the next one is accepted as usual).
   void drop_connection() { drop_.store(true); }
@@ -31,13 +32,9 @@ class FakeModuleBus {
   int latch_commands() const { return latch_commands_.load(); }
 
  private:
-  void serve();
   void session(asio::ip::tcp::socket& s);
-  asio::io_context io_;
-  asio::ip::tcp::acceptor acceptor_;
-  std::uint16_t port_ = 0;
-  std::thread thread_;
-  std::atomic<bool> stop_{false}, silent_{false}, drop_{false}, refuse_{false};
+  tools::emulator::LoopbackServer server_;
+  std::atomic<bool> silent_{false}, drop_{false}, refuse_{false};
   std::atomic<int> connections_{0}, latch_commands_{0};
   mutable std::mutex mutex_;
   int arm_modules_;
