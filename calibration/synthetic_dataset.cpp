@@ -4,42 +4,17 @@
 #include <apriltag/tag36h11.h>
 
 #include <cmath>
-#include <cstdlib>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 #include "calibration/camera_model.hpp"
+#include "skills/vision/pinhole_image.hpp"
 #include "world/kinematics/chain_kinematics.hpp"
 
 namespace dock6d::calibration {
 namespace {
 
-cv::Mat camera_matrix(const world::CameraIntrinsics& k) {
-  return (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
-}
-
-cv::Mat distortion(const world::CameraIntrinsics& k) {
-  cv::Mat d(1, 5, CV_64F, cv::Scalar(0));
-  for (std::size_t i = 0; i < k.distortion.size() && i < 5; ++i)
-    d.at<double>(0, int(i)) = k.distortion[i];
-  return d;
-}
-
-std::vector<cv::Point2d> project_points(const world::CameraIntrinsics& k, const Pose& cam_T_obj,
-                                        const std::vector<cv::Point3d>& pts, bool distorted) {
-  cv::Mat r, rvec;
-  const Eigen::Matrix3d rot = cam_T_obj.linear();
-  cv::eigen2cv(rot, r);
-  cv::Rodrigues(r, rvec);
-  const Eigen::Vector3d t = cam_T_obj.translation();
-  const cv::Mat tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
-  std::vector<cv::Point2d> out;
-  cv::projectPoints(pts, rvec, tvec, camera_matrix(k),
-                    distorted ? distortion(k) : cv::Mat(1, 5, CV_64F, cv::Scalar(0)), out);
-  return out;
-}
+using skills::vision::project_points;
 
 Eigen::Vector3d random_unit(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0, 1);
@@ -154,32 +129,13 @@ BoardRenderer::BoardRenderer(const Board& board, const world::CameraIntrinsics& 
 BoardRenderer::BoardRenderer(const Board& board, const world::CameraIntrinsics& camera,
                              Options options)
     : board_(board), camera_(camera), options_(options), family_(tag36h11_create()) {
-  for (const auto& t : board_.tags) {
-    image_u8_t* raw = apriltag_to_image(family_, t.id);
-    cv::Mat cells(raw->height, raw->width, CV_8UC1);
-    for (int y = 0; y < raw->height; ++y)
-      for (int x = 0; x < raw->width; ++x)
-        cells.at<uchar>(y, x) =
-            raw->buf[y * raw->stride + x] > 127 ? options_.white : options_.black;
-    // image_u8_destroy is in libapriltag-utils (not linked): free(buf), free(image).
-    std::free(raw->buf);
-    std::free(raw);
-    textures_.push_back(cells);
-  }
+  for (const auto& t : board_.tags)
+    textures_.push_back(skills::vision::tag_cells(family_, t.id, options_.white, options_.black));
   bool distorted = false;
   for (double d : camera_.distortion) distorted = distorted || d != 0;
-  if (distorted) {
-    std::vector<cv::Point2f> grid;
-    for (int y = 0; y < camera_.height_px; ++y)
-      for (int x = 0; x < camera_.width_px; ++x) grid.emplace_back(float(x), float(y));
-    std::vector<cv::Point2f> ideal;
-    const cv::Mat k = camera_matrix(camera_);
-    cv::undistortPoints(
-        grid, ideal, k, distortion(camera_), cv::noArray(), k,
-        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 1e-7));
-    map_ = cv::Mat(camera_.height_px, camera_.width_px, CV_32FC2);
-    std::copy(ideal.begin(), ideal.end(), map_.begin<cv::Point2f>());
-  }
+  if (distorted)
+    map_ = skills::vision::distortion_map(
+        camera_, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 1e-7));
 }
 
 BoardRenderer::~BoardRenderer() {
@@ -229,36 +185,13 @@ cv::Mat BoardRenderer::render(const Pose& camera_T_board, unsigned noise_seed) c
       const Eigen::Vector3d p = c + (t.corners_m[ci] - c) * scale;
       outer.emplace_back(p.x(), p.y(), p.z());
     }
-    std::vector<cv::Point2f> dst = to_big(outer);
-    const int u = 16;  // texture pixels per cell
-    cv::Mat tex;
-    cv::resize(cells, tex, cv::Size(n * u, n * u), 0, 0, cv::INTER_NEAREST);
-    const float e = n * u - 0.5f;
-    const std::vector<cv::Point2f> src = {{-0.5f, -0.5f}, {e, -0.5f}, {e, e}, {-0.5f, e}};
-    const cv::Rect roi = (cv::boundingRect(dst) + cv::Point(-2, -2) + cv::Size(4, 4)) &
-                         cv::Rect(0, 0, big.cols, big.rows);
-    if (roi.area() <= 0) continue;
-    for (auto& d : dst) d -= cv::Point2f(float(roi.x), float(roi.y));
-    const cv::Mat h = cv::getPerspectiveTransform(src, dst);
-    cv::Mat target = big(roi);
-    cv::warpPerspective(tex, target, h, roi.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+    skills::vision::draw_cells(cells, to_big(outer), big);
   }
   cv::Mat img;
   cv::resize(big, img, cv::Size(k.width_px, k.height_px), 0, 0, cv::INTER_AREA);
-  if (!map_.empty()) {
-    cv::Mat out;
-    cv::remap(img, out, map_, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-              cv::Scalar(options_.background));
-    img = out;
-  }
-  if (options_.noise_sigma > 0) {
-    cv::RNG rng(noise_seed);
-    cv::Mat noise(img.size(), CV_32F), f;
-    rng.fill(noise, cv::RNG::NORMAL, 0, options_.noise_sigma);
-    img.convertTo(f, CV_32F);
-    f += noise;
-    f.convertTo(img, CV_8UC1);
-  }
+  if (!map_.empty()) skills::vision::apply_distortion(map_, cv::Scalar(options_.background), img);
+  if (options_.noise_sigma > 0)
+    skills::vision::add_pixel_noise(options_.noise_sigma, noise_seed, img);
   return img;
 }
 

@@ -30,6 +30,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "skills/vision/pinhole_image.hpp"
 #include "world/robot.hpp"
 
 namespace dock6d::test_vision {
@@ -45,39 +46,15 @@ inline world::CameraIntrinsics default_intrinsics() {
   return k;
 }
 
-inline cv::Mat camera_matrix(const world::CameraIntrinsics& k) {
-  return (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
-}
-
-inline cv::Mat distortion(const world::CameraIntrinsics& k) {
-  cv::Mat d(1, 5, CV_64F, cv::Scalar(0));
-  for (std::size_t i = 0; i < k.distortion.size() && i < 5; ++i)
-    d.at<double>(0, int(i)) = k.distortion[i];
-  return d;
-}
-
-// Projects tag-frame points through the camera (with its distortion).
-inline std::vector<cv::Point2d> project(const world::CameraIntrinsics& k,
-                                        const Eigen::Isometry3d& tag_in_camera,
-                                        const std::vector<cv::Point3d>& pts, bool with_distortion) {
-  cv::Mat R, rvec, tvec;
-  Eigen::Matrix3d r = tag_in_camera.rotation();
-  cv::eigen2cv(r, R);
-  cv::Rodrigues(R, rvec);
-  Eigen::Vector3d t = tag_in_camera.translation();
-  tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
-  std::vector<cv::Point2d> out;
-  cv::projectPoints(pts, rvec, tvec, camera_matrix(k),
-                    with_distortion ? distortion(k) : cv::Mat(1, 5, CV_64F, cv::Scalar(0)), out);
-  return out;
-}
+using skills::vision::project_points;
 
 // The black-border corners in AprilTag's detection order: p[0] is tag
 // (-s, +s), then (s, s), (s, -s), (-s, -s), with s = size/2.
 inline std::array<cv::Point2d, 4> true_corners(const world::CameraIntrinsics& k, double size_m,
                                                const Eigen::Isometry3d& tag_in_camera) {
   const double s = size_m / 2;
-  const auto p = project(k, tag_in_camera, {{-s, s, 0}, {s, s, 0}, {s, -s, 0}, {-s, -s, 0}}, true);
+  const auto p =
+      project_points(k, tag_in_camera, {{-s, s, 0}, {s, s, 0}, {s, -s, 0}, {-s, -s, 0}}, true);
   return {p[0], p[1], p[2], p[3]};
 }
 
@@ -116,72 +93,32 @@ class SceneRenderer {
     } else {
       img = big;
     }
-    if (!k.distortion.empty()) img = distort(k, img, o.background);
+    // Applies the lens distortion: every output (distorted) pixel looks up
+    // where the ideal pinhole camera saw it.
+    if (!k.distortion.empty())
+      skills::vision::apply_distortion(
+          skills::vision::distortion_map(
+              k, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 1e-6)),
+          o.background, img);
     for (const auto& p : patches) cv::rectangle(img, p.rect, p.bgr, cv::FILLED);
-    if (o.noise_sigma > 0) {
-      cv::RNG rng(o.noise_seed);
-      cv::Mat noise(img.size(), CV_32FC3), f;
-      rng.fill(noise, cv::RNG::NORMAL, 0, o.noise_sigma);
-      img.convertTo(f, CV_32FC3);
-      f += noise;
-      f.convertTo(img, CV_8UC3);
-    }
+    if (o.noise_sigma > 0) skills::vision::add_pixel_noise(o.noise_sigma, o.noise_seed, img);
     return img;
   }
 
  private:
   void draw_tag(const world::CameraIntrinsics& k, const SceneTag& tag, const SceneOptions& o,
                 cv::Mat& big) const {
-    image_u8_t* raw = apriltag_to_image(family_.get(), tag.id);
-    const int n = raw->width;  // total_width cells
-    cv::Mat cells(n, n, CV_8UC1);
-    for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x)
-        cells.at<uchar>(y, x) = raw->buf[y * raw->stride + x] > 127 ? o.tag_white : o.tag_black;
-    // image_u8_destroy lives in libapriltag-utils, which is not linked; it
-    // is free(buf) then free(image).
-    std::free(raw->buf);
-    std::free(raw);
-    const int U = 16;  // texture pixels per cell
-    cv::Mat tex, tex_bgr;
-    cv::resize(cells, tex, cv::Size(n * U, n * U), 0, 0, cv::INTER_NEAREST);
-    cv::cvtColor(tex, tex_bgr, cv::COLOR_GRAY2BGR);
-
+    const cv::Mat cells =
+        skills::vision::tag_cells(family_.get(), tag.id, o.tag_white, o.tag_black);
+    const int n = cells.cols;  // total_width cells
     const double cell = tag.size_m / family_->width_at_border;
     const double h = n / 2.0 * cell;
-    const auto img_pts =
-        project(k, tag.tag_in_camera, {{-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}}, false);
+    const auto img_pts = project_points(k, tag.tag_in_camera,
+                                        {{-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}}, false);
     const double S = o.supersample;
-    std::vector<cv::Point2f> dst, src;
+    std::vector<cv::Point2f> dst;
     for (const auto& p : img_pts) dst.emplace_back((p.x + 0.5) * S - 0.5, (p.y + 0.5) * S - 0.5);
-    const float e = n * U - 0.5f;  // far texture edge, OpenCV pixel coordinates
-    src = {{-0.5f, -0.5f}, {e, -0.5f}, {e, e}, {-0.5f, e}};
-    // Warp only into the tag's bounding box (the rest is untouched anyway).
-    const cv::Rect roi = (cv::boundingRect(dst) + cv::Point(-2, -2) + cv::Size(4, 4)) &
-                         cv::Rect(0, 0, big.cols, big.rows);
-    if (roi.area() <= 0) return;
-    for (auto& d : dst) d -= cv::Point2f(float(roi.x), float(roi.y));
-    const cv::Mat H = cv::getPerspectiveTransform(src, dst);
-    cv::Mat target = big(roi);
-    cv::warpPerspective(tex_bgr, target, H, roi.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
-  }
-
-  // Applies the lens distortion: every output (distorted) pixel looks up
-  // where the ideal pinhole camera saw it.
-  static cv::Mat distort(const world::CameraIntrinsics& k, const cv::Mat& ideal, cv::Scalar bg) {
-    std::vector<cv::Point2f> grid;
-    grid.reserve(std::size_t(k.width_px) * k.height_px);
-    for (int y = 0; y < k.height_px; ++y)
-      for (int x = 0; x < k.width_px; ++x) grid.emplace_back(float(x), float(y));
-    std::vector<cv::Point2f> und;
-    const cv::Mat K = camera_matrix(k);
-    cv::undistortPoints(
-        grid, und, K, distortion(k), cv::noArray(), K,
-        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 1e-6));
-    cv::Mat map(k.height_px, k.width_px, CV_32FC2, und.data());
-    cv::Mat out;
-    cv::remap(ideal, out, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, bg);
-    return out;
+    skills::vision::draw_cells(cells, dst, big);
   }
 
   std::unique_ptr<apriltag_family_t, void (*)(apriltag_family_t*)> family_;
