@@ -87,8 +87,7 @@ std::string calibration_yaml(const ChainCalibrationResult& r, const world::model
 }
 
 CalibrationFile read_calibration_file(const std::string& path, const world::model::Chain* chain) {
-  const YAML::Node doc = load_yaml_file(path);
-  Fields f(doc, path, "calibration");
+  Fields f = Fields::of_file(path, "calibration");
   CalibrationFile c;
   c.kind = f.text("kind");
   if (c.kind != "intrinsics" && c.kind != "hand-eye" && c.kind != "chain")

@@ -55,8 +55,7 @@ std::optional<Pose> from_row_major(const std::vector<double>& m, double tol) {
 }
 
 world::CameraIntrinsics read_camera_file(const std::string& path) {
-  const YAML::Node doc = load_yaml_file(path);
-  Fields f(doc, path, "camera.yaml");
+  Fields f = Fields::of_file(path, "camera.yaml");
   world::CameraIntrinsics k;
   k.width_px = f.integer("width", 1, 100000);
   k.height_px = f.integer("height", 1, 100000);
@@ -70,13 +69,10 @@ world::CameraIntrinsics read_camera_file(const std::string& path) {
 }
 
 BasePivot read_rig_file(const std::string& path) {
-  const YAML::Node doc = load_yaml_file(path);
-  Fields f(doc, path, "rig.yaml");
+  Fields f = Fields::of_file(path, "rig.yaml");
   BasePivot p;
-  const auto point = f.numbers("pivot_point_m", 3);
-  const auto axis = f.numbers("pivot_axis", 3);
-  p.point_m = Eigen::Vector3d(point[0], point[1], point[2]);
-  p.axis = Eigen::Vector3d(axis[0], axis[1], axis[2]);
+  p.point_m = f.vector3("pivot_point_m");
+  p.axis = f.vector3("pivot_axis");
   if (!(p.axis.norm() > 1e-9))
     fail_at(path, f.required("pivot_axis"), "pivot_axis is zero, expected the axis' direction");
   f.finish();
@@ -85,11 +81,9 @@ BasePivot read_rig_file(const std::string& path) {
 }
 
 GearPlay read_gear_play_file(const std::string& path) {
-  const YAML::Node doc = load_yaml_file(path);
-  Fields f(doc, path, "gear_play.yaml");
+  Fields f = Fields::of_file(path, "gear_play.yaml");
   GearPlay g;
-  const auto gravity = f.numbers("gravity_m_s2", 3);
-  g.gravity_m_s2 = Eigen::Vector3d(gravity[0], gravity[1], gravity[2]);
+  g.gravity_m_s2 = f.vector3("gravity_m_s2");
   g.unloaded_torque_nm = f.number("unloaded_torque_nm", 0);
   g.approach_side = f.integer("approach_side", -1, 1);
   if (g.approach_side == 0)
@@ -100,8 +94,7 @@ GearPlay read_gear_play_file(const std::string& path) {
 }
 
 Board read_board_file(const std::string& path) {
-  const YAML::Node doc = load_yaml_file(path);
-  Fields f(doc, path, "board.yaml");
+  Fields f = Fields::of_file(path, "board.yaml");
   Board b;
   b.family = f.text("family");
   if (b.family != "tag36h11")
@@ -151,8 +144,7 @@ Dataset read_dataset(const std::string& dir, PoseKind kind) {
   if (const fs::path play = fs::path(dir) / "gear_play.yaml"; fs::exists(play))
     d.gear_play = read_gear_play_file(play.string());
   const std::string path = (fs::path(dir) / "poses.yaml").string();
-  const YAML::Node doc = load_yaml_file(path);
-  Fields top(doc, path, "poses.yaml");
+  Fields top = Fields::of_file(path, "poses.yaml");
   const YAML::Node poses = top.sequence("poses");
   top.finish();
   for (std::size_t i = 0; i < poses.size(); ++i) {

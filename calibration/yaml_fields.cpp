@@ -87,6 +87,11 @@ std::vector<double> Fields::numbers(const std::string& key, int count) {
   });
 }
 
+Eigen::Vector3d Fields::vector3(const std::string& key) {
+  const std::vector<double> v = numbers(key, 3);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
 YAML::Node Fields::sequence(const std::string& key, bool non_empty) {
   const YAML::Node n = required(key);
   const std::string name = reader_->key_name(key);

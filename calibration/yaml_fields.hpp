@@ -8,8 +8,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "world/io/yaml_reader.hpp"
@@ -32,6 +34,10 @@ class Fields {
   // ("camera.yaml") or, for a nested mapping, its path ("tags[2]"), which
   // then prefixes its keys.
   Fields(const YAML::Node& node, std::string file, std::string what);
+  // The top-level mapping of the file at `path` (load_yaml_file).
+  static Fields of_file(const std::string& path, std::string what) {
+    return Fields(load_yaml_file(path), path, std::move(what));
+  }
 
   bool has(const std::string& key) const;
   // The value of a required key (fails if absent); marks it used.
@@ -43,6 +49,8 @@ class Fields {
   std::string text(const std::string& key);
   // A flow or block sequence of exactly `count` numbers (any count if < 0).
   std::vector<double> numbers(const std::string& key, int count);
+  // A sequence of exactly 3 numbers.
+  Eigen::Vector3d vector3(const std::string& key);
   // A required sequence (of anything); fails if empty when non_empty.
   YAML::Node sequence(const std::string& key, bool non_empty = true);
   void finish() const;
