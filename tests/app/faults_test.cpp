@@ -72,6 +72,29 @@ void wait_until(FaultyRobot& r, FakeRobot& inner, double t_s) {
   while (inner.t + 1e-9 < t_s) r.wait(0.01);
 }
 
+// A FaultyRobot with a plan over the fixture's FakeRobot `inner`.
+class FaultyRobotOverFake : public ::testing::Test {
+ protected:
+  FaultyRobot& faulty(const std::string& faults) {
+    plan_ = plan(faults);
+    return robot_.emplace(inner, inner, plan_);
+  }
+  FakeRobot inner;
+
+ private:
+  FaultPlan plan_;
+  std::optional<FaultyRobot> robot_;
+};
+using FaultTriggersOverFake = FaultyRobotOverFake;
+
+// The arm sent to 0.1 rad on every joint, then at 1.05 s (just after a
+// fault that starts at 1 s) sent on to 0.3 rad.
+void move_into_fault(FaultyRobot& r, FakeRobot& inner) {
+  r.command_joints(Eigen::VectorXd::Constant(6, 0.1), 1.0);
+  wait_until(r, inner, 1.05);
+  r.command_joints(Eigen::VectorXd::Constant(6, 0.3), 1.0);
+}
+
 TEST(FaultPlan, TheMatrixCoversEveryKindAndTrigger) {
   std::set<std::string> kinds, triggers;
   std::vector<Fault> faults;
@@ -141,12 +164,10 @@ TEST(FaultPlan, DuringMustNameANodeOfTheMissionAndJointsTheArmsOwn) {
                std::runtime_error);
 }
 
-TEST(FaultyRobot, CameraBlackoutForItsWindowAndForGood) {
-  const FaultPlan p = plan(
+TEST_F(FaultyRobotOverFake, CameraBlackoutForItsWindowAndForGood) {
+  FaultyRobot& r = faulty(
       "  - {type: camera_blackout, start_s: 2, duration_s: 1}\n"
       "  - {type: camera_blackout, start_s: 10}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
   EXPECT_TRUE(r.camera_frame().has_value());
   inner.t = 2.5;
   EXPECT_FALSE(r.camera_frame().has_value());
@@ -156,10 +177,8 @@ TEST(FaultyRobot, CameraBlackoutForItsWindowAndForGood) {
   EXPECT_FALSE(r.camera_frame().has_value());
 }
 
-TEST(FaultyRobot, FrozenFrameRepeatsThePictureWithNewStamps) {
-  const FaultPlan p = plan("  - {type: frozen_frame, start_s: 1, duration_s: 1}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
+TEST_F(FaultyRobotOverFake, FrozenFrameRepeatsThePictureWithNewStamps) {
+  FaultyRobot& r = faulty("  - {type: frozen_frame, start_s: 1, duration_s: 1}\n");
   inner.t = 1.0;
   const auto first = r.camera_frame();
   const int frozen = first->image.at<cv::Vec3b>(0, 0)[0];
@@ -192,11 +211,9 @@ TEST(FaultyRobot, ImageNoiseBurstHasItsSigmaAndIsSeeded) {
   EXPECT_EQ(sd[0], 0.0);
 }
 
-TEST(FaultyRobot, OcclusionCoversItsRectangleOnly) {
-  const FaultPlan p =
-      plan("  - {type: occlusion, start_s: 1, rect_px: [10, 5, 20, 10], grey: 255}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
+TEST_F(FaultyRobotOverFake, OcclusionCoversItsRectangleOnly) {
+  FaultyRobot& r =
+      faulty("  - {type: occlusion, start_s: 1, rect_px: [10, 5, 20, 10], grey: 255}\n");
   EXPECT_NE(r.camera_frame()->image.at<cv::Vec3b>(6, 11)[0], 255);
   inner.t = 1;
   const cv::Mat img = r.camera_frame()->image;
@@ -206,10 +223,8 @@ TEST(FaultyRobot, OcclusionCoversItsRectangleOnly) {
   EXPECT_NE(img.at<cv::Vec3b>(6, 30)[0], 255);
 }
 
-TEST(FaultyRobot, EncoderOffsetBiasesReadingAndCommandInItsWindow) {
-  const FaultPlan p = plan("  - {type: encoder_offset, joint: 1, offset_deg: 2, start_s: 1}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
+TEST_F(FaultyRobotOverFake, EncoderOffsetBiasesReadingAndCommandInItsWindow) {
+  FaultyRobot& r = faulty("  - {type: encoder_offset, joint: 1, offset_deg: 2, start_s: 1}\n");
   EXPECT_EQ(r.joint_positions()[1], 0.0);
   inner.t = 1;
   EXPECT_NEAR(r.joint_positions()[1], 2 * M_PI / 180, 1e-12);
@@ -219,11 +234,9 @@ TEST(FaultyRobot, EncoderOffsetBiasesReadingAndCommandInItsWindow) {
   EXPECT_NEAR(inner.q[1], 0.5 - 2 * M_PI / 180, 1e-12);
 }
 
-TEST(FaultyRobot, EncoderDriftGrowsWhileItActsAndStays) {
-  const FaultPlan p =
-      plan("  - {type: encoder_drift, joint: 2, drift_rad_s: 0.01, start_s: 1, duration_s: 2}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
+TEST_F(FaultyRobotOverFake, EncoderDriftGrowsWhileItActsAndStays) {
+  FaultyRobot& r =
+      faulty("  - {type: encoder_drift, joint: 2, drift_rad_s: 0.01, start_s: 1, duration_s: 2}\n");
   wait_until(r, inner, 1.0);
   EXPECT_NEAR(r.joint_positions()[2], 0.0, 1e-12);
   wait_until(r, inner, 2.0);
@@ -233,13 +246,9 @@ TEST(FaultyRobot, EncoderDriftGrowsWhileItActsAndStays) {
   EXPECT_EQ(r.joint_positions()[1], 0.0);
 }
 
-TEST(FaultyRobot, JointStallHoldsTheJointWhereItWas) {
-  const FaultPlan p = plan("  - {type: joint_stall, joint: 0, start_s: 1, duration_s: 1}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
-  r.command_joints(Eigen::VectorXd::Constant(6, 0.1), 1.0);
-  wait_until(r, inner, 1.05);
-  r.command_joints(Eigen::VectorXd::Constant(6, 0.3), 1.0);
+TEST_F(FaultyRobotOverFake, JointStallHoldsTheJointWhereItWas) {
+  FaultyRobot& r = faulty("  - {type: joint_stall, joint: 0, start_s: 1, duration_s: 1}\n");
+  move_into_fault(r, inner);
   EXPECT_DOUBLE_EQ(inner.q[0], 0.1);  // stalled
   EXPECT_DOUBLE_EQ(inner.q[1], 0.3);
   EXPECT_DOUBLE_EQ(r.joint_positions()[0], 0.1);  // its encoder says so
@@ -247,13 +256,9 @@ TEST(FaultyRobot, JointStallHoldsTheJointWhereItWas) {
   EXPECT_DOUBLE_EQ(inner.q[0], 0.3);  // moving again, to the last command
 }
 
-TEST(FaultyRobot, ModuleDeadStopsItsJointsAndTheirReadings) {
-  const FaultPlan p = plan("  - {type: module_dead, module: 1, start_s: 1}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
-  r.command_joints(Eigen::VectorXd::Constant(6, 0.1), 1.0);
-  wait_until(r, inner, 1.05);
-  r.command_joints(Eigen::VectorXd::Constant(6, 0.3), 1.0);
+TEST_F(FaultyRobotOverFake, ModuleDeadStopsItsJointsAndTheirReadings) {
+  FaultyRobot& r = faulty("  - {type: module_dead, module: 1, start_s: 1}\n");
+  move_into_fault(r, inner);
   EXPECT_DOUBLE_EQ(inner.q[2], 0.3);  // module 0 answers
   for (int j = 3; j < 6; ++j) EXPECT_DOUBLE_EQ(inner.q[j], 0.1) << j;
   inner.q[4] = 0.25;  // a load moves it: a dead encoder does not tell
@@ -262,12 +267,10 @@ TEST(FaultyRobot, ModuleDeadStopsItsJointsAndTheirReadings) {
   EXPECT_EQ(inner.latches, 0);  // the end dock is on the dead module
 }
 
-TEST(FaultyRobot, WheelStuckIgnoresAndSaturationClampsCommands) {
-  const FaultPlan p = plan(
+TEST_F(FaultyRobotOverFake, WheelStuckIgnoresAndSaturationClampsCommands) {
+  FaultyRobot& r = faulty(
       "  - {type: wheel_stuck, start_s: 5, duration_s: 1}\n"
       "  - {type: wheel_saturation, start_s: 10, max_rad_s: 12}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
   inner.t = 5.5;
   r.command_wheel_speed(20);
   EXPECT_EQ(inner.wheel, 0);
@@ -351,10 +354,8 @@ TEST(FaultyRobot, CommandLatencyDeliversLateInOrderSeeded) {
   EXPECT_NEAR(inner2.t, inner.t, 1e-9);
 }
 
-TEST(FaultyRobot, SensorLatencyShowsOldReadingsAndFrames) {
-  const FaultPlan p = plan("  - {type: sensor_latency, start_s: 1, delay_s: 0.2}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
+TEST_F(FaultyRobotOverFake, SensorLatencyShowsOldReadingsAndFrames) {
+  FaultyRobot& r = faulty("  - {type: sensor_latency, start_s: 1, delay_s: 0.2}\n");
   wait_until(r, inner, 1.0);
   inner.q[0] = 0.5;
   inner.wheel = 9;
@@ -375,11 +376,9 @@ TEST(FaultyRobot, SensorLatencyShowsOldReadingsAndFrames) {
   EXPECT_GE(inner.t, taken + 0.2 - 1e-9);
 }
 
-TEST(FaultTriggers, DuringANodeCountsFromItsStartAndEndsWithIt) {
-  const FaultPlan p =
-      plan("  - {type: camera_blackout, during: execute, start_s: 0.5, duration_s: 1}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
+TEST_F(FaultTriggersOverFake, DuringANodeCountsFromItsStartAndEndsWithIt) {
+  FaultyRobot& r =
+      faulty("  - {type: camera_blackout, during: execute, start_s: 0.5, duration_s: 1}\n");
   int node = 0;
   inner.t = 3;
   EXPECT_TRUE(r.camera_frame().has_value());  // execute not running
@@ -412,11 +411,9 @@ TEST(FaultTriggers, DuringMatchesANodesNameAsWellAsItsType) {
   EXPECT_TRUE(r.camera_frame().has_value());
 }
 
-TEST(FaultTriggers, RepeatEverySecondsActsAgainAndAgain) {
-  const FaultPlan p =
-      plan("  - {type: camera_blackout, start_s: 1, duration_s: 0.5, repeat_every_s: 2}\n");
-  FakeRobot inner;
-  FaultyRobot r(inner, inner, p);
+TEST_F(FaultTriggersOverFake, RepeatEverySecondsActsAgainAndAgain) {
+  FaultyRobot& r =
+      faulty("  - {type: camera_blackout, start_s: 1, duration_s: 0.5, repeat_every_s: 2}\n");
   for (const double t : {0.9, 1.6, 2.9, 3.6, 10.9})
     EXPECT_TRUE((inner.t = t, r.camera_frame().has_value())) << t;
   for (const double t : {1.0, 1.4, 3.0, 3.4, 11.2})

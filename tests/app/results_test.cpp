@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "tests/support/dock6d_cli.hpp"
+
 namespace dock6d::tools {
 namespace {
 
@@ -28,9 +30,15 @@ RunSummary run(const std::string& scenario, const std::string& cat, const std::s
   return s;
 }
 
-TEST(Results, SummaryJsonRoundTrips) {
-  const auto dir = std::filesystem::temp_directory_path() / "dock6d_results_test";
+// An empty folder for one test's files (<tmp>/dock6d_results_<pid>/<name>).
+std::filesystem::path fresh_dir(const std::string& name) {
+  const std::filesystem::path dir = testing::scratch_path("results", name);
   std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(Results, SummaryJsonRoundTrips) {
+  const std::filesystem::path dir = fresh_dir("round_trip");
   RunSummary s = run("C-1 near", "C-1", "near", 42, "failure", "dock_miss", -1);
   s.dock_error_mm = 4.25;
   s.dock_error_deg = 1.5;
@@ -53,9 +61,7 @@ TEST(Results, SummaryJsonRoundTrips) {
 }
 
 TEST(Results, BuildSeedIsWrittenOnlyWhenSet) {
-  const auto dir = std::filesystem::temp_directory_path() / "dock6d_results_build_seed_test";
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / "summary.json").string();
+  const std::string path = (fresh_dir("build_seed") / "summary.json").string();
   RunSummary s = run("C-1 near", "C-1", "near", 42, "success", "", 10);
   write_summary_json(path, s);
   std::stringstream text;
@@ -65,13 +71,10 @@ TEST(Results, BuildSeedIsWrittenOnlyWhenSet) {
   s.build_seed = 7;
   write_summary_json(path, s);
   EXPECT_EQ(read_summary_json(path).build_seed, std::optional<std::uint64_t>(7));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Results, CalibrationErrorIsWrittenOnlyWhenMeasuredAndRoundTrips) {
-  const auto dir = std::filesystem::temp_directory_path() / "dock6d_results_calibration_test";
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / "summary.json").string();
+  const std::string path = (fresh_dir("calibration_error") / "summary.json").string();
   RunSummary s = run("C-1 near", "C-1", "near", 42, "success", "", 10);
   write_summary_json(path, s);
   EXPECT_FALSE(read_summary_json(path).calibration_error.has_value());
@@ -100,7 +103,6 @@ TEST(Results, CalibrationErrorIsWrittenOnlyWhenMeasuredAndRoundTrips) {
   EXPECT_DOUBLE_EQ(r.calibration_error->k1, -0.0015);
   EXPECT_DOUBLE_EQ(r.calibration_error->intrinsics_max_px, 0.15);
   EXPECT_EQ(r.calibration_file, "cal5.yaml");
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Results, CsvStartsWithTheContractColumns) {
