@@ -12,57 +12,36 @@
 #include <chrono>
 #include <thread>
 
+#include "tests/support/real_time_world.hpp"
 #include "world/hardware/bus_client.hpp"
 #include "world/sim/sim_world.hpp"
 
 namespace dock6d::tools::emulator {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 namespace hw = world::hardware;
-
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // The world in real time, its bus polled between steps (as dock6d emulate).
 class BusRig {
  public:
-  explicit BusRig(LinkFaults faults)
-      : world_(world::sim::SimWorld::create(
-            world::sim::load_world_options(world::sim::default_world_path()))),
-        bus_(*world_, 0, faults) {
-    thread_ = std::thread([this] {
-      while (!stop_.load()) {
-        bus_.poll(world_->now());
-        if (world_->now() < since(t0_))
-          world_->wait(0.002);
-        else
-          std::this_thread::sleep_for(std::chrono::microseconds(200));
-      }
-    });
+  explicit BusRig(LinkFaults faults) : bus_(rt_.world(), 0, faults) {
+    rt_.start([this] { bus_.poll(rt_.world().now()); });
   }
-  ~BusRig() {
-    stop_.store(true);
-    thread_.join();
-  }
+  ~BusRig() { rt_.stop(); }
   std::unique_ptr<hw::BusClient> client(hw::BusClientOptions o = {}) {
     std::string why;
     return std::make_unique<hw::BusClient>(
         hw::make_transport(
             *hw::parse_bus_address("tcp://127.0.0.1:" + std::to_string(bus_.port()), &why)),
-        o, [t0 = t0_] { return since(t0); });
+        o, [t0 = rt_.t0()] { return testing::RealTimeWorld::since(t0); });
   }
-  double now() const { return since(t0_); }
-  world::sim::SimWorld& world() { return *world_; }
+  double now() const { return rt_.now_s(); }
+  world::sim::SimWorld& world() { return rt_.world(); }
   const EmulatedBusStats& stats() const { return bus_.stats(); }
 
  private:
-  Clock::time_point t0_ = Clock::now();
-  std::unique_ptr<world::sim::SimWorld> world_;
+  testing::RealTimeWorld rt_;
   EmulatedBus bus_;
-  std::thread thread_;
-  std::atomic<bool> stop_{false};
 };
 
 TEST(EmulatedBus, TopologyIsTheWorldsChainAndCommandsReachIt) {

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 
+#include "tests/support/real_time_world.hpp"
 #include "world/hardware/dynamixel_joints.hpp"
 #include "world/sim/sim_world.hpp"
 
@@ -23,34 +24,19 @@ namespace hw = world::hardware;
 // The world stepped in real time with the servo server polled between steps.
 class ServoRig {
  public:
-  ServoRig()
-      : world_(world::sim::SimWorld::create(
-            world::sim::load_world_options(world::sim::default_world_path()))),
-        servos_(*world_, 0) {
-    thread_ = std::thread([this] {
-      const auto t0 = Clock::now();
-      while (!stop_.load()) {
-        if (!silent_.load()) servos_.poll();
-        const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-        if (world_->now() < wall)
-          world_->wait(0.002);
-        else
-          std::this_thread::sleep_for(std::chrono::microseconds(200));
-      }
+  ServoRig() : servos_(rt_.world(), 0) {
+    rt_.start([this] {
+      if (!silent_.load()) servos_.poll();
     });
   }
-  ~ServoRig() {
-    stop_.store(true);
-    thread_.join();
-  }
+  ~ServoRig() { rt_.stop(); }
   std::string url() const { return "tcp://127.0.0.1:" + std::to_string(servos_.port()); }
   void set_silent(bool s) { silent_.store(s); }
 
  private:
-  std::unique_ptr<world::sim::SimWorld> world_;
+  testing::RealTimeWorld rt_;
   EmulatedDynamixel servos_;
-  std::thread thread_;
-  std::atomic<bool> stop_{false}, silent_{false};
+  std::atomic<bool> silent_{false};
 };
 
 std::vector<hw::ServoMapping> six_servos() {
