@@ -56,31 +56,6 @@ TEST(DockMissions, HappyPathVisitsAlgorithmOneInOrder) {
   EXPECT_EQ(seen, leaves);
 }
 
-TEST(DockMissions, DriftDuringExecuteHaltsItAndSearchesAgain) {
-  MissionHarness h = make_harness();
-  script_all_success(h);
-  // The rig drifts on the 2nd tick of the first execution: target_in_view
-  // fails, execute is halted, the attempt fails and the retry searches again.
-  h.script("target_in_view", "SUCCESS x2, FAILURE check_failed, SUCCESS");
-  h.script("execute", "RUNNING x5, SUCCESS");
-  const exec::RunResult r = h.run_file(kDock);
-  EXPECT_EQ(r.status, Status::kSuccess);
-  EXPECT_EQ(h.stats("execute").halts, 1);
-  EXPECT_EQ(h.stats("search").starts, 2);
-  EXPECT_EQ(h.stats("dock").starts, 1);
-}
-
-TEST(DockMissions, DockMissIsRetriedThenFailsWithItsCode) {
-  MissionHarness h = make_harness();
-  script_all_success(h);
-  h.script("dock", "FAILURE dock_miss outside the capture envelope");
-  const exec::RunResult r = h.run_file(kDock);
-  EXPECT_EQ(r.status, Status::kFailure);
-  EXPECT_EQ(r.reason.code, "dock_miss");
-  EXPECT_EQ(h.stats("dock").starts, 4);  // retry attempts: 4
-  EXPECT_EQ(h.stats("lift").starts, 0);
-}
-
 // How often the recovery for `code` ran (its log node succeeded).
 long recoveries(const MissionHarness& h, const std::string& code) {
   long n = 0;
@@ -89,73 +64,132 @@ long recoveries(const MissionHarness& h, const std::string& code) {
   return n;
 }
 
-// Recovery by cause (missions/dock.yaml's recover): each code has its own
-// recovery, which logs why, and the attempt runs again from the top.
-TEST(DockMissions, TargetLostRecoversWithItsOwnRecoveryAndSearchesAgain) {
-  MissionHarness h = make_harness();
-  script_all_success(h);
-  h.script("center", "FAILURE target_lost the marker left the view, SUCCESS");
-  const exec::RunResult r = h.run_file(kDock);
-  EXPECT_EQ(r.status, Status::kSuccess);
-  EXPECT_EQ(recoveries(h, "target_lost"), 1);
-  EXPECT_EQ(recoveries(h, "failure"), 0);
-  EXPECT_EQ(h.stats("search").starts, 2);
-  EXPECT_EQ(h.stats("stow").starts, 2);  // backs out before the new search
-}
+// One way a mission goes when its skills fail as scripted: the outcome and
+// what ran how often. The recovery is by cause (missions/dock.yaml's
+// recover): each code has its own recovery, which logs why, and the attempt
+// runs again from the top.
+struct Scripted {
+  std::string type;
+  std::string script;
+  std::string path = "";  // only the node at this path ("": every node of the type)
+};
+enum class Count { kStarts, kHalts, kRecoveries };  // of a node type or path; of a code
+struct Counted {
+  Count count;
+  std::string of;
+  long n;
+};
+struct MissionCase {
+  std::string name;
+  std::vector<std::string> missions;  // each ends so
+  std::vector<Scripted> scripts;      // on top of every skill succeeding
+  Status status;
+  std::string code;  // the failure's code
+  std::vector<Counted> counts;
+};
 
-TEST(DockMissions, IkUnreachableRecentresAndReplans) {
-  MissionHarness h = make_harness();
-  script_all_success(h);
-  h.script_path("plan_dock", "/sequence/recover[0]/sequence/plan_dock[4]",
-                "FAILURE ik_unreachable no solution, SUCCESS");
-  const exec::RunResult r = h.run_file(kDock);
-  EXPECT_EQ(r.status, Status::kSuccess);
-  EXPECT_EQ(recoveries(h, "ik_unreachable"), 1);
-  EXPECT_EQ(h.stats("center").starts, 2);
-  EXPECT_EQ(h.stats("/sequence/recover[0]/sequence/plan_dock[4]").starts, 2);
-}
+const char* kTransitDrift = "SUCCESS x2, FAILURE check_failed, SUCCESS";
+const char* kIkPlan = "/sequence/recover[0]/sequence/plan_dock[4]";
 
-TEST(DockMissions, ADriftUnderTheTransitIsTreatedAsTargetLost) {
-  MissionHarness h = make_harness();
-  script_all_success(h);
-  h.script("target_in_view", "SUCCESS x2, FAILURE check_failed, SUCCESS");
-  h.script("execute", "RUNNING x5, SUCCESS");
-  EXPECT_EQ(h.run_file(kDock).status, Status::kSuccess);
-  EXPECT_EQ(recoveries(h, "check_failed"), 1);
-}
+const std::vector<MissionCase> kMissionCases = {
+    // The rig drifts on the 2nd tick of the first execution: target_in_view
+    // fails, execute is halted, the attempt fails as target lost
+    // (check_failed) and the retry searches again.
+    {"DriftDuringExecuteHaltsItAndSearchesAgain",
+     {kDock},
+     {{"target_in_view", kTransitDrift}, {"execute", "RUNNING x5, SUCCESS"}},
+     Status::kSuccess,
+     "",
+     {{Count::kHalts, "execute", 1},
+      {Count::kStarts, "search", 2},
+      {Count::kStarts, "dock", 1},
+      {Count::kRecoveries, "check_failed", 1}}},
+    {"DockMissIsRetriedThenFailsWithItsCode",
+     {kDock},
+     {{"dock", "FAILURE dock_miss outside the capture envelope"}},
+     Status::kFailure,
+     "dock_miss",
+     {{Count::kStarts, "dock", 4},  // retry attempts: 4
+      {Count::kStarts, "lift", 0}}},
+    {"TargetLostRecoversWithItsOwnRecoveryAndSearchesAgain",
+     {kDock},
+     {{"center", "FAILURE target_lost the marker left the view, SUCCESS"}},
+     Status::kSuccess,
+     "",
+     {{Count::kRecoveries, "target_lost", 1},
+      {Count::kRecoveries, "failure", 0},
+      {Count::kStarts, "search", 2},
+      {Count::kStarts, "stow", 2}}},  // backs out before the new search
+    {"IkUnreachableRecentresAndReplans",
+     {kDock},
+     {{"plan_dock", "FAILURE ik_unreachable no solution, SUCCESS", kIkPlan}},
+     Status::kSuccess,
+     "",
+     {{Count::kRecoveries, "ik_unreachable", 1},
+      {Count::kStarts, "center", 2},
+      {Count::kStarts, kIkPlan, 2}}},
+    {"AModuleDeadStopsAtOnceWithoutAnotherAttempt",
+     {kDock},
+     {{"execute", "RUNNING x2, FAILURE module_dead joint 3 silent"}},
+     Status::kFailure,
+     "module_dead",
+     {{Count::kStarts, "execute", 1}, {Count::kStarts, "search", 1}, {Count::kStarts, "dock", 0}}},
+    {"ADeadLatchModuleStopsEitherMission",
+     {kDock, kAggregate},
+     {{"dock", "FAILURE module_dead the latch module is silent"}},
+     Status::kFailure,
+     "module_dead",
+     {{Count::kStarts, "dock", 1}}},
+    {"AggregateComesAfterLift",
+     {kAggregate},
+     {{"lift", "FAILURE lift_failed the target came off the dock"}},
+     Status::kFailure,
+     "lift_failed",
+     {{Count::kStarts, "aggregate", 0}}},
+    {"AggregateRunsOnceLiftSucceeds",
+     {kAggregate},
+     {},
+     Status::kSuccess,
+     "",
+     {{Count::kStarts, "aggregate", 1}}},
+};
 
-TEST(DockMissions, AModuleDeadStopsAtOnceWithoutAnotherAttempt) {
-  MissionHarness h = make_harness();
-  script_all_success(h);
-  h.script("execute", "RUNNING x2, FAILURE module_dead joint 3 silent");
-  const exec::RunResult r = h.run_file(kDock);
-  EXPECT_EQ(r.status, Status::kFailure);
-  EXPECT_EQ(r.reason.code, "module_dead");
-  EXPECT_EQ(h.stats("execute").starts, 1);
-  EXPECT_EQ(h.stats("search").starts, 1);
-  EXPECT_EQ(h.stats("dock").starts, 0);
-  for (const std::string& m : {kDock, kAggregate}) {
-    MissionHarness again = make_harness();
-    script_all_success(again);
-    again.script("dock", "FAILURE module_dead the latch module is silent");
-    EXPECT_EQ(again.run_file(m).reason.code, "module_dead") << m;
-    EXPECT_EQ(again.stats("dock").starts, 1) << m;
+// What ran how often, as the case counts it.
+void expect_counts(const MissionHarness& h, const std::vector<Counted>& counts) {
+  for (const Counted& k : counts) {
+    const long n = k.count == Count::kRecoveries ? recoveries(h, k.of)
+                   : k.count == Count::kHalts    ? h.stats(k.of).halts
+                                                 : h.stats(k.of).starts;
+    EXPECT_EQ(n, k.n) << (k.count == Count::kRecoveries ? "recoveries of "
+                          : k.count == Count::kHalts    ? "halts of "
+                                                        : "starts of ")
+                      << k.of;
   }
 }
 
-TEST(DockMissions, AggregateComesAfterLift) {
-  MissionHarness h = make_harness();
-  script_all_success(h);
-  h.script("lift", "FAILURE lift_failed the target came off the dock");
-  const exec::RunResult r = h.run_file(kAggregate);
-  EXPECT_EQ(r.status, Status::kFailure);
-  EXPECT_EQ(r.reason.code, "lift_failed");
-  EXPECT_EQ(h.stats("aggregate").starts, 0);
-  MissionHarness ok = make_harness();
-  script_all_success(ok);
-  EXPECT_EQ(ok.run_file(kAggregate).status, Status::kSuccess);
-  EXPECT_EQ(ok.stats("aggregate").starts, 1);
+class DockMission : public ::testing::TestWithParam<MissionCase> {};
+
+TEST_P(DockMission, EndsAsScripted) {
+  const MissionCase& c = GetParam();
+  for (const std::string& mission : c.missions) {
+    SCOPED_TRACE(mission);
+    MissionHarness h = make_harness();
+    script_all_success(h);
+    for (const Scripted& s : c.scripts)
+      s.path.empty() ? h.script(s.type, s.script) : h.script_path(s.type, s.path, s.script);
+    const exec::RunResult r = h.run_file(mission);
+    EXPECT_EQ(r.status, c.status);
+    if (c.status == Status::kFailure) {
+      EXPECT_EQ(r.reason.code, c.code);
+    }
+    expect_counts(h, c.counts);
+  }
 }
+
+INSTANTIATE_TEST_SUITE_P(DockMissions, DockMission, ::testing::ValuesIn(kMissionCases),
+                         [](const ::testing::TestParamInfo<MissionCase>& i) {
+                           return i.param.name;
+                         });
 
 TEST(SkillNodes, EveryTypeDeclaresItsParameters) {
   exec::Registry r;

@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "tests/tools/cli/cli_run.hpp"
 
@@ -35,45 +37,51 @@ TEST(Validate, KnowsEachDataFileByItsTopLevelKeys) {
   EXPECT_EQ(r.out.find("in a mission file"), std::string::npos) << r.out;
 }
 
-TEST(Validate, ABadScenarioFileGetsTheScenarioLoadersErrors) {
-  const auto f = write_temp("bad_scenario.yaml",
-                            "scenarios:\n  - name: x\n    category: C-1\n    categry: C-2\n");
+// A bad file of each kind is exit 2 with its loader's message: at its
+// position (FILE is the file's path), with a did-you-mean where a name is
+// misspelt. The codes a mission names in `on:` come from one registered
+// list: a misspelt one names a recovery that could never run.
+struct BadFile {
+  std::string name;
+  std::string text;
+  std::vector<std::string> says;
+};
+
+const std::vector<BadFile> kBadFiles = {
+    {"bad_scenario",
+     "scenarios:\n  - name: x\n    category: C-1\n    categry: C-2\n",
+     {"FILE:4:5: unknown key 'categry' in a scenario", "did you mean 'category'?"}},
+    {"bad_faults",
+     "faults:\n  - {type: camera_blackot, start_s: 1}\n",
+     {"FILE:2:", "did you mean 'camera_blackout'?"}},
+    {"bad_world", "pivot:\n  static_friction_nm: -1\n", {"FILE:"}},
+    {"bad_code",
+     "mission: t\ntree:\n  recover:\n    child: {dock: {path: \"{p}\"}}\n"
+     "    on:\n      dock_mis: {stow: {}}\n"
+     "blackboard: {p: 0}\n",
+     {"FILE:6:7: unknown failure code 'dock_mis' in recovery", "did you mean 'dock_miss'?"}},
+    {"bad_state_code",
+     "mission: t\ntree:\n  state_machine:\n    initial: a\n    states:\n"
+     "      a: {tree: {wait: {duration_s: 1}}, on: {target_lots: b}}\n"
+     "      b: {tree: {wait: {duration_s: 1}}}\n",
+     {"unknown failure code 'target_lots' in outcome of state 'a'", "did you mean 'target_lost'?"}},
+};
+
+class ValidateBadFile : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(ValidateBadFile, IsExitTwoWithItsLoadersMessage) {
+  const BadFile& b = GetParam();
+  const std::string f = write_temp(b.name + ".yaml", b.text);
   const auto r = dock6d_in("", "validate " + f);
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find(f + ":4:5: unknown key 'categry' in a scenario"), std::string::npos)
-      << r.out;
-  EXPECT_NE(r.out.find("did you mean 'category'?"), std::string::npos) << r.out;
+  for (std::string says : b.says) {
+    if (says.starts_with("FILE")) says.replace(0, 4, f);
+    EXPECT_NE(r.out.find(says), std::string::npos) << says << "\n" << r.out;
+  }
 }
 
-TEST(Validate, ABadFaultAndWorldFileAreExitTwoWithTheirPositions) {
-  const auto faults =
-      write_temp("bad_faults.yaml", "faults:\n  - {type: camera_blackot, start_s: 1}\n");
-  auto r = dock6d_in("", "validate " + faults);
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find(faults + ":2:"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("did you mean 'camera_blackout'?"), std::string::npos) << r.out;
-
-  const auto world = write_temp("bad_world.yaml", "pivot:\n  static_friction_nm: -1\n");
-  r = dock6d_in("", "validate " + world);
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find(world + ":"), std::string::npos) << r.out;
-}
-
-}  // namespace
-
-// The codes a mission names in on: come from one registered list: a
-// misspelt one names a recovery that could never run.
-TEST(Validate, AnUnknownFailureCodeInOnIsRefusedWithItsPositionAndASuggestion) {
-  const auto f = write_temp("bad_code.yaml",
-                            "mission: t\ntree:\n  recover:\n    child: {dock: {path: \"{p}\"}}\n"
-                            "    on:\n      dock_mis: {stow: {}}\n"
-                            "blackboard: {p: 0}\n");
-  const auto r = dock6d_in("", "validate " + f);
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find(f + ":6:7: unknown failure code 'dock_mis' in recovery"), std::string::npos)
-      << r.out;
-  EXPECT_NE(r.out.find("did you mean 'dock_miss'?"), std::string::npos) << r.out;
-}
+INSTANTIATE_TEST_SUITE_P(Validate, ValidateBadFile, ::testing::ValuesIn(kBadFiles),
+                         [](const ::testing::TestParamInfo<BadFile>& i) { return i.param.name; });
 
 TEST(Validate, KnownCodesAndAFailNodesOwnCodeAreAccepted) {
   const auto f = write_temp("good_codes.yaml",
@@ -88,15 +96,4 @@ TEST(Validate, KnownCodesAndAFailNodesOwnCodeAreAccepted) {
   EXPECT_EQ(r.code, 0) << r.out;
 }
 
-TEST(Validate, AnUnknownOutcomeCodeOfAStateIsRefusedToo) {
-  const auto f = write_temp("bad_state_code.yaml",
-                            "mission: t\ntree:\n  state_machine:\n    initial: a\n    states:\n"
-                            "      a: {tree: {wait: {duration_s: 1}}, on: {target_lots: b}}\n"
-                            "      b: {tree: {wait: {duration_s: 1}}}\n");
-  const auto r = dock6d_in("", "validate " + f);
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("unknown failure code 'target_lots' in outcome of state 'a'"),
-            std::string::npos)
-      << r.out;
-  EXPECT_NE(r.out.find("did you mean 'target_lost'?"), std::string::npos) << r.out;
-}
+}  // namespace
