@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "tests/support/what_thrown.hpp"
+
 namespace dock6d::tools {
 namespace {
 
@@ -35,12 +37,7 @@ scenarios:
 )";
 
 std::string error_of(const std::string& text) {
-  try {
-    parse_scenario_text(text, "s.yaml");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::what_thrown<ScenarioError>([&] { parse_scenario_text(text, "s.yaml"); });
 }
 
 TEST(ScenarioFile, ReadsContractKeysAndExtensions) {

@@ -15,6 +15,7 @@
 #include "app/faults.hpp"
 #include "app/scenario.hpp"
 #include "tests/support/bounded_run.hpp"
+#include "tests/support/what_thrown.hpp"
 #include "world/sim/world_options.hpp"
 
 using dock6d::testing::run_bounded;
@@ -28,12 +29,7 @@ void load_faults(const std::string& path) { dock6d::tools::load_fault_plan(path)
 // What the loader threw as `Error` ("" when it threw nothing).
 template <typename Error, void (*load)(const std::string&)>
 std::string thrown(const std::string& path) {
-  try {
-    load(path);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return dock6d::testing::what_thrown<Error>([&] { load(path); });
 }
 
 struct Fifo {
