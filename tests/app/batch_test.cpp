@@ -18,10 +18,14 @@
 #include <sstream>
 #include <thread>
 
+#include "tests/support/dock6d_cli.hpp"
+
 namespace dock6d::tools {
 namespace {
 
 namespace fs = std::filesystem;
+using dock6d::testing::read_text;
+using dock6d::testing::results_without_wall_time;
 
 const char* kScenarios = R"(scenarios:
   - {name: C-1 near, category: C-1, runs: 3, seed: 1}
@@ -122,8 +126,8 @@ class BatchRunner : public ::testing::Test {
   // times (summary.md's last line) left out: what merged and whole batches
   // must have alike.
   std::string without_wall_time(const std::string& out, const std::string& file) {
-    if (file == "results.csv") return csv_without_wall_time(out);
-    std::string text = testing_read(dir_ / out / file);
+    if (file == "results.csv") return results_without_wall_time(dir_ / out);
+    std::string text = read_text(dir_ / out / file);
     const std::string path = (dir_ / out).string();
     for (std::size_t at; (at = text.find(path)) != std::string::npos;)
       text.replace(at, path.size(), "DIR");
@@ -137,13 +141,6 @@ class BatchRunner : public ::testing::Test {
     return kept;
   }
 
-  static std::string testing_read(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-
   // The seeds the stand-in ran into `out`, in the order they started
   // (with one job at a time), else sorted.
   std::vector<std::string> ran(const std::string& out, bool sorted = false) {
@@ -154,6 +151,18 @@ class BatchRunner : public ::testing::Test {
     return seeds;
   }
 
+  // A thread that sends SIGTERM to this one (the batch's) `delay_ms` after
+  // `file` appears, looking for it every 10 ms, `tries` times at most.
+  static std::thread sigterm_after(const fs::path& file, int tries, int delay_ms) {
+    const pthread_t batch_thread = pthread_self();
+    return std::thread([batch_thread, file, tries, delay_ms] {
+      for (int i = 0; i < tries && !fs::exists(file); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+      pthread_kill(batch_thread, SIGTERM);
+    });
+  }
+
   // merge_main's exit code and what it printed on stderr.
   std::pair<int, std::string> merge(const std::vector<std::string>& shards,
                                     const std::string& out) {
@@ -162,21 +171,6 @@ class BatchRunner : public ::testing::Test {
     ::testing::internal::CaptureStderr();
     const int code = merge_main(dirs, (dir_ / out).string());
     return {code, ::testing::internal::GetCapturedStderr()};
-  }
-
-  // results.csv without the wall-time column, which is the only thing that
-  // may differ between job counts.
-  std::string csv_without_wall_time(const std::string& out) {
-    std::ifstream in(dir_ / out / "results.csv");
-    std::string line, all;
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string field, kept;
-      for (int col = 0; std::getline(ss, field, ','); ++col)
-        if (col != 6) kept += field + ",";
-      all += kept + "\n";
-    }
-    return all;
   }
 
   fs::path dir_;
@@ -233,8 +227,8 @@ TEST_F(BatchRunner, SeedBaseDrawsDisjointSeedSetsPerRow) {
 TEST_F(BatchRunner, CrashingChildIsAnErrorAndResultsDoNotDependOnJobs) {
   ASSERT_EQ(batch_main(options(1, "j1")), 1);  // not every run succeeded
   ASSERT_EQ(batch_main(options(3, "j3")), 1);
-  const std::string one = csv_without_wall_time("j1");
-  EXPECT_EQ(one, csv_without_wall_time("j3"));
+  const std::string one = results_without_wall_time(dir_ / "j1");
+  EXPECT_EQ(one, results_without_wall_time(dir_ / "j3"));
   std::ifstream in(dir_ / "j1" / "results.csv");
   std::string header, row;
   std::getline(in, header);
@@ -272,14 +266,7 @@ TEST_F(BatchRunner, SigtermStopsTheJobsAndRestoresTheHandler) {
   ASSERT_EQ(jobs.size(), 5u);
   // SIGTERM to this thread once the first two children are running (their
   // logs exist), so the batch's handler is in place.
-  const pthread_t batch_thread = pthread_self();
-  std::thread stopper([&] {
-    const fs::path second = fs::path(jobs[1].out_dir) / "run.log";
-    for (int i = 0; i < 500 && !fs::exists(second); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    pthread_kill(batch_thread, SIGTERM);
-  });
+  std::thread stopper = sigterm_after(fs::path(jobs[1].out_dir) / "run.log", 500, 100);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<RunSummary> results = run_batch(jobs, o);
   const double took_s =
@@ -439,21 +426,14 @@ TEST_F(BatchRunner, ResumeAfterSigtermGivesTheUninterruptedResults) {
   const auto jobs = plan_batch(parse_scenario_text(kScenarios, "s.yaml"), o);
   // SIGTERM once the third run (seed 3) has started: seed 1 has finished,
   // seed 2 has crashed, seed 3 is stopped, 10 and 11 never start.
-  const pthread_t batch_thread = pthread_self();
-  std::thread stopper([&] {
-    const fs::path third = fs::path(jobs[2].out_dir) / "summary.json";
-    for (int i = 0; i < 1000 && !fs::exists(third); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    pthread_kill(batch_thread, SIGTERM);
-  });
+  std::thread stopper = sigterm_after(fs::path(jobs[2].out_dir) / "summary.json", 1000, 100);
   ::testing::internal::CaptureStdout();
   EXPECT_EQ(batch_main(o), 1);
   const std::string said = ::testing::internal::GetCapturedStdout();
   stopper.join();
   EXPECT_NE(said.find("interrupted, 3 runs not finished"), std::string::npos) << said;
   EXPECT_EQ(ran("stopped"), (std::vector<std::string>{"1", "2", "3"}));
-  const std::string stopped_csv = csv_without_wall_time("stopped");
+  const std::string stopped_csv = results_without_wall_time(dir_ / "stopped");
   EXPECT_NE(stopped_csv.find("C-1 near,C-1,3,error,interrupted,"), std::string::npos)
       << stopped_csv;
   EXPECT_NE(stopped_csv.find("C-2 left,C-2,11,error,interrupted,"), std::string::npos);
@@ -484,19 +464,13 @@ TEST_F(BatchRunner, ARunTheBatchStoppedIsRunAgainWhateverItsSummarySays) {
   fs::permissions(dir_ / "late_run", fs::perms::owner_all);
   auto o = options(1, "late");
   o.executable = (dir_ / "late_run").string();
-  const pthread_t batch_thread = pthread_self();
-  std::thread stopper([&] {
-    for (int i = 0; i < 1000 && !fs::exists(dir_ / "late" / "ran.log"); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    pthread_kill(batch_thread, SIGTERM);
-  });
+  std::thread stopper = sigterm_after(dir_ / "late" / "ran.log", 1000, 200);
   EXPECT_EQ(batch_main(o), 1);
   stopper.join();
   EXPECT_EQ(read_summary_json((dir_ / "late" / "runs" / "C-1_near_1" / "summary.json").string())
                 .failure_reason,
             "not_held");  // the run's own word: a finished failure
-  EXPECT_NE(csv_without_wall_time("late").find("C-1 near,C-1,1,error,interrupted,"),
+  EXPECT_NE(results_without_wall_time(dir_ / "late").find("C-1 near,C-1,1,error,interrupted,"),
             std::string::npos);
   o.executable = (dir_ / "fake_run").string();
   o.resume = true;

@@ -24,24 +24,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Three rows of Table I, one run each, stopped after 4 s simulated.
-const char* kTinyTable = R"(defaults: {noise: ideal, runs: 1, rig_start_deg: 3.0, time_limit_s: 4}
-scenarios:
-  - {name: C-1 near, category: C-1, setting: near, seed: 1001,
-     target: {position_m: [0.50, 0.0, 0.0], rpy_deg: [0, 0, 90]},
-     arm_start_deg: [80.0, 0, -80.0, -80.0, 0, 80.0]}
-  - {name: C-2 left, category: C-2, setting: left, seed: 3001, rig_start_deg: 9.6,
-     target: {position_m: [0.50, 0.0, 0.0], rpy_deg: [0, 0, 90]}}
-  - {name: C-2 right, category: C-2, setting: right, seed: 4001, rig_start_deg: -9.6,
-     target: {position_m: [0.50, 0.0, 0.0], rpy_deg: [0, 0, 90]}}
-)";
-
 class BatchCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(scratch_path("batch_cli", "t"));
     fs::create_directories(*dir_);
-    std::ofstream(*dir_ / "tiny.yaml") << kTinyTable;
+    std::ofstream(*dir_ / "tiny.yaml") << tiny_table1(3);
   }
   static void TearDownTestSuite() {
     fs::remove_all(dir_->parent_path());
@@ -54,33 +42,6 @@ class BatchCli : public ::testing::Test {
            (*dir_ / "tiny.yaml").string() + " --jobs 1 " + more;
   }
   static std::string out(const std::string& name) { return (*dir_ / name).string(); }
-
-  // results.csv without its wall-time column.
-  static std::string csv_without_wall_time(const std::string& name) {
-    std::ifstream in(*dir_ / name / "results.csv");
-    std::string line, all;
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string field, kept;
-      for (int col = 0; std::getline(ss, field, ','); ++col)
-        if (col != 6) kept += field + ",";
-      all += kept + "\n";
-    }
-    return all;
-  }
-
-  // summary.md with the folder's path made DIR and the wall-time line left out.
-  static std::string summary_without_wall_time(const std::string& name) {
-    std::string text = read_text(*dir_ / name / "summary.md");
-    const std::string path = out(name);
-    for (std::size_t at; (at = text.find(path)) != std::string::npos;)
-      text.replace(at, path.size(), "DIR");
-    std::stringstream in(text);
-    std::string line, kept;
-    while (std::getline(in, line))
-      if (line.find(" at a time, wall time ") == std::string::npos) kept += line + "\n";
-    return kept;
-  }
 
   // The uninterrupted batch, run once for the tests that compare with it.
   static void whole_batch() {
@@ -143,9 +104,9 @@ TEST_F(BatchCli, SigtermedBatchResumedIsTheUninterruptedBatch) {
   EXPECT_EQ(WEXITSTATUS(status), 1);
   const std::string log = read_text(stopped + ".log");
   EXPECT_NE(log.find("dock6d batch: interrupted, "), std::string::npos) << log;
-  const std::string partial = csv_without_wall_time("stopped");
+  const std::string partial = results_without_wall_time(out("stopped"));
   EXPECT_NE(partial.find("C-2 right,C-2,4001,error,interrupted,"), std::string::npos) << partial;
-  EXPECT_NE(partial, csv_without_wall_time("whole"));
+  EXPECT_NE(partial, results_without_wall_time(out("whole")));
   const std::string first_summary =
       read_text(fs::path(stopped) / "runs" / "C-1_near_1001" / "summary.json");
   ASSERT_NE(first_summary.find("\"status\": \"failure\""), std::string::npos) << first_summary;
@@ -153,8 +114,8 @@ TEST_F(BatchCli, SigtermedBatchResumedIsTheUninterruptedBatch) {
   const CliRun resumed = dock6d_cli(batch("--resume " + stopped));
   EXPECT_EQ(resumed.code, 1) << resumed.out;
   EXPECT_NE(resumed.out.find("resuming " + stopped + ": "), std::string::npos) << resumed.out;
-  EXPECT_EQ(csv_without_wall_time("stopped"), csv_without_wall_time("whole"));
-  EXPECT_EQ(summary_without_wall_time("stopped"), summary_without_wall_time("whole"));
+  EXPECT_EQ(results_without_wall_time(out("stopped")), results_without_wall_time(out("whole")));
+  EXPECT_EQ(summary_without_wall_time(out("stopped")), summary_without_wall_time(out("whole")));
   // The run that had finished was kept, not run again (its wall time would differ).
   EXPECT_EQ(read_text(fs::path(stopped) / "runs" / "C-1_near_1001" / "summary.json"),
             first_summary);
@@ -171,8 +132,8 @@ TEST_F(BatchCli, MergedShardsAreTheWholeBatch) {
       dock6d_cli("merge " + out("shard2") + " " + out("shard1") + " --out " + out("merged"));
   EXPECT_EQ(m.code, 1) << m.out;  // the runs time out
   EXPECT_NE(m.out.find("dock6d merge: 2 shards, 0/3 runs succeeded"), std::string::npos) << m.out;
-  EXPECT_EQ(csv_without_wall_time("merged"), csv_without_wall_time("whole"));
-  EXPECT_EQ(summary_without_wall_time("merged"), summary_without_wall_time("whole"));
+  EXPECT_EQ(results_without_wall_time(out("merged")), results_without_wall_time(out("whole")));
+  EXPECT_EQ(summary_without_wall_time(out("merged")), summary_without_wall_time(out("whole")));
   // A shard of another batch (other --runs) is refused.
   ASSERT_EQ(dock6d_cli(batch("--runs 2 --shard 6/6 --out " + out("other"))).code, 1);
   const CliRun refused =

@@ -27,40 +27,14 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kSrc = DOCK6D_SOURCE_DIR;
 
-// Two rows of Table I, one run each, stopped after 4 s simulated.
-const char* kTinyTable = R"(defaults: {noise: ideal, runs: 1, rig_start_deg: 3.0, time_limit_s: 4}
-scenarios:
-  - {name: C-1 near, category: C-1, setting: near, seed: 1001,
-     target: {position_m: [0.50, 0.0, 0.0], rpy_deg: [0, 0, 90]},
-     arm_start_deg: [80.0, 0, -80.0, -80.0, 0, 80.0]}
-  - {name: C-2 left, category: C-2, setting: left, seed: 3001, rig_start_deg: 9.6,
-     target: {position_m: [0.50, 0.0, 0.0], rpy_deg: [0, 0, 90]}}
-)";
-
-struct Shell {
-  int code = -1;
-  std::string out;  // stdout and stderr
-};
-
-Shell sh(const std::string& command) {
-  FILE* p = popen(("( " + command + " ) 2>&1").c_str(), "r");
-  Shell r;
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
 class Table1Sbatch : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = scratch_path("slurm", "t");
     fs::create_directories(dir_);
     cluster_ = dir_ / "cluster";
-    const Shell up =
-        sh("timeout 60 " + kSrc + "/tools/slurm/local_cluster start " + cluster_.string());
+    const ShellRun up =
+        run_shell("timeout 60 " + kSrc + "/tools/slurm/local_cluster start " + cluster_.string());
     ASSERT_EQ(up.code, 0) << up.out;
     started_ = true;
   }
@@ -72,8 +46,8 @@ class Table1Sbatch : public ::testing::Test {
         pid_t pid = 0;
         if (in >> pid && pid > 0) daemons.push_back(pid);
       }
-      const Shell down =
-          sh("timeout 60 " + kSrc + "/tools/slurm/local_cluster stop " + cluster_.string());
+      const ShellRun down =
+          run_shell("timeout 60 " + kSrc + "/tools/slurm/local_cluster stop " + cluster_.string());
       EXPECT_EQ(down.code, 0) << down.out;
       if (started_) {
         EXPECT_EQ(daemons.size(), 3u);
@@ -84,8 +58,8 @@ class Table1Sbatch : public ::testing::Test {
   }
 
   // `scontrol` on the test's cluster.
-  Shell slurm(const std::string& command) const {
-    return sh("SLURM_CONF='" + cluster_.string() + "/slurm.conf' timeout 20 " + command);
+  ShellRun slurm(const std::string& command) const {
+    return run_shell("SLURM_CONF='" + cluster_.string() + "/slurm.conf' timeout 20 " + command);
   }
 
   // A job's state once it has ended (COMPLETED, FAILED, ...), or "" after
@@ -94,7 +68,7 @@ class Table1Sbatch : public ::testing::Test {
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
     const std::regex state(R"(JobState=([A-Z_]+))");
     while (std::chrono::steady_clock::now() < until) {
-      const Shell s = slurm("scontrol -o show job " + job);
+      const ShellRun s = slurm("scontrol -o show job " + job);
       std::smatch m;
       if (std::regex_search(s.out, m, state)) {
         const std::string st = m[1];
@@ -106,38 +80,12 @@ class Table1Sbatch : public ::testing::Test {
     return "";
   }
 
-  // results.csv without its wall-time column.
-  std::string csv_without_wall_time(const fs::path& folder) const {
-    std::ifstream in(folder / "results.csv");
-    std::string line, all;
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string field, kept;
-      for (int col = 0; std::getline(ss, field, ','); ++col)
-        if (col != 6) kept += field + ",";
-      all += kept + "\n";
-    }
-    return all;
-  }
-
-  // summary.md with the folder's path made DIR and the wall-time line left out.
-  std::string summary_without_wall_time(const fs::path& folder) const {
-    std::string text = read_text(folder / "summary.md");
-    for (std::size_t at; (at = text.find(folder.string())) != std::string::npos;)
-      text.replace(at, folder.string().size(), "DIR");
-    std::stringstream in(text);
-    std::string line, kept;
-    while (std::getline(in, line))
-      if (line.find(" at a time, wall time ") == std::string::npos) kept += line + "\n";
-    return kept;
-  }
-
   fs::path dir_, cluster_;
   bool started_ = false;
 };
 
 TEST_F(Table1Sbatch, ArrayOfShardsMergedIsTheWholeBatch) {
-  std::ofstream(dir_ / "tiny.yaml") << kTinyTable;
+  std::ofstream(dir_ / "tiny.yaml") << tiny_table1(2);
   const std::string mission = kSrc + "/missions/dock.yaml";
   const std::string scenarios = (dir_ / "tiny.yaml").string();
   // The whole batch, in one folder, as the tasks run theirs (one run at a time).
@@ -147,10 +95,11 @@ TEST_F(Table1Sbatch, ArrayOfShardsMergedIsTheWholeBatch) {
             1);  // the runs time out
 
   const fs::path out = dir_ / "table1";
-  const Shell submit = sh("cd '" + dir_.string() + "' && SLURM_CONF='" + cluster_.string() +
-                          "/slurm.conf' SHARDS=2 OUT='" + out.string() + "' DOCK6D='" +
-                          DOCK6D_BINARY + "' MISSION='" + mission + "' SCENARIOS='" + scenarios +
-                          "' timeout 30 " + kSrc + "/tools/slurm/table1.sbatch");
+  const ShellRun submit =
+      run_shell("cd '" + dir_.string() + "' && SLURM_CONF='" + cluster_.string() +
+                "/slurm.conf' SHARDS=2 OUT='" + out.string() + "' DOCK6D='" + DOCK6D_BINARY +
+                "' MISSION='" + mission + "' SCENARIOS='" + scenarios + "' timeout 30 " + kSrc +
+                "/tools/slurm/table1.sbatch");
   ASSERT_EQ(submit.code, 0) << submit.out;
   std::smatch ids;
   ASSERT_TRUE(
@@ -177,9 +126,9 @@ TEST_F(Table1Sbatch, ArrayOfShardsMergedIsTheWholeBatch) {
             std::string::npos)
       << read_text(out / "slurm" / "merge.out");
 
-  const std::string merged_csv = csv_without_wall_time(out);
+  const std::string merged_csv = results_without_wall_time(out);
   EXPECT_NE(merged_csv.find("C-2 left,C-2,3001,failure,timeout,"), std::string::npos) << merged_csv;
-  EXPECT_EQ(merged_csv, csv_without_wall_time(whole));
+  EXPECT_EQ(merged_csv, results_without_wall_time(whole));
   EXPECT_EQ(summary_without_wall_time(out), summary_without_wall_time(whole));
 }
 
