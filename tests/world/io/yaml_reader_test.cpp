@@ -10,18 +10,15 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/support/what_thrown.hpp"
+
 namespace dock6d::world::io {
 namespace {
 
 // The what() of the YamlError that f throws ("" if none).
 template <class F>
 std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const YamlError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::what_thrown<YamlError>(std::forward<F>(f));
 }
 
 TEST(YamlReader, TypedOptionalReadsKeepDefaultsAndFinishAcceptsAskedKeys) {

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/support/what_thrown.hpp"
+
 namespace dock6d::world::sim {
 namespace {
 
@@ -21,12 +23,7 @@ std::string write_world(const std::string& name, const std::string& text) {
 }
 
 std::string error_of(const std::string& path) {
-  try {
-    load_world_options(path);
-  } catch (const WorldFileError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::what_thrown<WorldFileError>([&] { load_world_options(path); });
 }
 
 TEST(WorldOptions, DefaultFileLoadsTheApparatus) {
