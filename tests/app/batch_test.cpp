@@ -220,7 +220,7 @@ TEST_F(BatchRunner, AFaultMatrixRunsTheRowsOnceWithEachFileAndTablesTheOutcomes)
   EXPECT_EQ(argv.back(), o.fault_files[1]);
 
   EXPECT_EQ(batch_main(o), 1);  // seed 11 fails dock_miss in both
-  const std::string md = testing_read(dir_ / "matrix" / "summary.md");
+  const std::string md = read_text(dir_ / "matrix" / "summary.md");
   EXPECT_NE(md.find("## Fault matrix"), std::string::npos) << md;
   EXPECT_NE(
       md.find("| a_stuck | wheel_stuck | 2 | 1 | dock_miss: 1 | 0 | 0 | 11.5 | docked | 1/2 |"),
@@ -231,14 +231,14 @@ TEST_F(BatchRunner, AFaultMatrixRunsTheRowsOnceWithEachFileAndTablesTheOutcomes)
             std::string::npos)
       << md;
   EXPECT_NE(md.find("Recoverable faults (expect: docked): 1/2 docked (50.0 %"), std::string::npos);
-  const std::string csv = csv_without_wall_time("matrix");
+  const std::string csv = results_without_wall_time(dir_ / "matrix");
   EXPECT_NE(csv.find(o.fault_files[1]), std::string::npos);
   // --resume of the finished matrix keeps every run and writes the same table.
   const auto before = ran("matrix/runs");
   o.resume = true;
   EXPECT_EQ(batch_main(o), 1);
   EXPECT_EQ(ran("matrix/runs"), before);
-  EXPECT_EQ(csv_without_wall_time("matrix"), csv);
+  EXPECT_EQ(results_without_wall_time(dir_ / "matrix"), csv);
   // A row that is not in the file: exit 2 with a did-you-mean.
   o.resume = false;
   o.rows = {"C-2 lef"};
@@ -390,7 +390,7 @@ TEST_F(BatchRunner, AnInputChangedUnderTheBatchStartsNoNewRun) {
     o.extra_run_args = {"--world", (dir_ / "w.yaml").string()};
     const auto jobs = plan_batch(parse_scenario_text(kScenarios, "s.yaml"), o);
     ASSERT_EQ(jobs.size(), 5u);
-    const std::string before = testing_read(dir_ / file);
+    const std::string before = read_text(dir_ / file);
     const auto edit = [&](std::size_t done, std::size_t, const RunSummary&) {
       if (done == 1) std::ofstream(dir_ / file, std::ios::app) << "# edited\n";
     };
