@@ -6,21 +6,21 @@
 // before it builds the node. `dock6d nodes`, validation and errors come
 // from the declaration (executive/registry.hpp), so nothing is written twice.
 //
-//   class Lift final : public ArmAction {
+//   struct LiftOptions {
+//     double height_m = 0.05;
+//     bool balance_wheel = true;
+//   };
+//   class Lift final : public ArmNode<LiftOptions> {  // robot_action.hpp
 //    public:
-//     struct Options {
-//       double height_m = 0.05;
-//       bool balance_wheel = true;
-//     };
-//     static const Declaration<Lift>& declaration() {
+//     using ArmNode::ArmNode;  // Lift(exec::NodeArgs&, SkillContext&, const Options&)
+//     static Declaration<Lift> declare() {
 //       using O = Options;
-//       static const auto d = Declaration<Lift>("lift", exec::NodeKind::kAction, "Lifts ...")
+//       return Declaration<Lift>("lift", "Lifts ...")
 //           .param("height_m", &O::height_m, "how far up", above(0))
 //           .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc);
-//       return d;
 //     }
-//     Lift(exec::NodeArgs& a, SkillContext& ctx, const Options& o);  // o: the mission's
 //   };
+//   const NodeDeclaration& lift_node() { return declaration_of<Lift>(); }
 //
 // A parameter can sit deeper in Options (an algorithm's own options struct
 // kept whole): `.param("coast_s", member(&Options::search, &SearchOptions::coast_s), ...)`.
@@ -35,6 +35,7 @@
 #include <utility>
 #include <vector>
 
+#include "executive/node.hpp"
 #include "executive/registry.hpp"
 #include "skills/skill_context.hpp"
 
@@ -90,6 +91,12 @@ class Declaration final : public NodeDeclaration {
 
   Declaration(std::string name, exec::NodeKind kind, std::string meaning)
       : type_(std::move(name), kind, std::move(meaning)) {}
+  // The kind from the node's class: a condition or an action.
+  Declaration(std::string name, std::string meaning)
+      : Declaration(std::move(name),
+                    std::is_base_of_v<exec::ConditionNode, Node> ? exec::NodeKind::kCondition
+                                                                 : exec::NodeKind::kAction,
+                    std::move(meaning)) {}
 
   // A literal parameter read into field(options): a member pointer
   // (&Options::speed_rad_s) or member(...). Its default is its value in Options{}.
@@ -170,5 +177,12 @@ class Declaration final : public NodeDeclaration {
   exec::NodeType type_;
   std::vector<Binding> bindings_;
 };
+
+// The one declaration of Node: what Node::declare() returns, made once.
+template <class Node>
+const NodeDeclaration& declaration_of() {
+  static const Declaration<Node> d = Node::declare();
+  return d;
+}
 
 }  // namespace dock6d::skills::nodes

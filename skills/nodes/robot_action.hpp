@@ -1,6 +1,6 @@
 // Pieces the skill nodes share: a base for actions that drive the robot
 // (polls the camera each tick, knows the control period), a cache of the
-// kinematics of the robot's chain, a base for actions that move the arm,
+// kinematics of the robot's chain, bases for actions that move the arm,
 // and the meaning of the parameter those all take.
 #pragma once
 
@@ -13,6 +13,9 @@
 #include "world/kinematics/chain_kinematics.hpp"
 
 namespace dock6d::skills::nodes {
+
+using exec::Status;
+using world::kinematics::ChainKinematics;
 
 class RobotAction : public exec::StatefulActionNode {
  public:
@@ -74,6 +77,31 @@ class ArmAction : public RobotAction {
   }
   control::WaypointFollower follower_;
   KinematicsCache kin_;
+};
+
+// An ArmAction whose mission parameters are O (node_declaration.hpp; O has
+// balance_wheel), each tick of which starts by polling the camera
+// (begin_tick): the first runs start(), the later ones running().
+template <class O>
+class ArmNode : public ArmAction {
+ public:
+  using Options = O;
+  ArmNode(exec::NodeArgs& args, SkillContext& ctx, const Options& o)
+      : ArmAction(args, ctx, o.balance_wheel), o_(o) {}
+
+ protected:
+  virtual Status start() = 0;
+  virtual Status running() = 0;
+  Status on_start() final {
+    reset_tick();
+    begin_tick();
+    return start();
+  }
+  Status on_running() final {
+    begin_tick();
+    return running();
+  }
+  const Options o_;
 };
 
 // The meaning of `balance_wheel`, which every node that moves the arm takes.
