@@ -7,18 +7,15 @@
 #include <algorithm>
 #include <cmath>
 
-#include "skills/control/fault_watch.hpp"
 #include "skills/control/wheel_control.hpp"
 #include "skills/nodes/all_nodes.hpp"
-#include "skills/nodes/robot_action.hpp"
+#include "skills/nodes/wheel_action.hpp"
 #include "skills/nodes/wheel_params.hpp"
 
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
-
-class Center final : public RobotAction {
+class Center final : public WheelAction {
  public:
   // What a mission sets (the meanings are in declaration()). The wheel limits
   // and delta_px are both controllers'; jump and pd hold the rest of each.
@@ -34,71 +31,55 @@ class Center final : public RobotAction {
     control::JumpCentringOptions jump{.wheel = {}, .v_f_rad_s = 2.0};  // its wheel: the above
     control::PdCentringOptions pd;
     double timeout_s = 150;
-    control::CameraWatchOptions camera;
-    control::WheelWatchOptions wheel_watch;
+    FaultWatchOptions watch;
   };
 
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<Center>& declaration() {
+  static Declaration<Center> declare() {
     using O = Options;
     using control::JumpCentringOptions;
     using control::PdCentringOptions;
-    static const auto d =
-        Declaration<Center>("center", exec::NodeKind::kAction,
-                            "Algorithm 1 lines 2-11: centres the marker in image x (E <= delta) by "
-                            "wheel jumps (mode jump) or the paper's simulation PD (mode pd)")
-            .with(wheel_limits<O>(&O::wheel))
-            .param("mode", &O::mode, "jump (Algorithm 1) or pd (the paper's simulation controller)",
-                   one_of({"jump", "pd"}))
-            .param("delta_px", &O::delta_px, "centred when E <= delta_px", above(0))
-            .param(
-                "aim", &O::aim,
-                "marker (the paper's E) or dock: the target dock's centre seen through its tag "
-                "(the marker when the tag is not seen), so the dock lands in the end dock's plane",
-                one_of({"marker", "dock"}))
-            .param("v_f_rad_s", member(&O::jump, &JumpCentringOptions::v_f_rad_s),
-                   "first jump (the paper starts at 1)", above(0))
-            .param("v_f_growth_rad_s", member(&O::jump, &JumpCentringOptions::v_f_growth_rad_s),
-                   "added to v_f when a jump made no progress (line 7)", at_least(0))
-            .param("v_f_max_rad_s", member(&O::jump, &JumpCentringOptions::v_f_max_rad_s),
-                   "largest jump", above(0))
-            .param("settle_s", member(&O::jump, &JumpCentringOptions::settle_s),
-                   "the marker must keep still this long before a jump is judged", at_least(0))
-            .param("progress_px", member(&O::jump, &JumpCentringOptions::progress_px),
-                   "E must drop this much to count as progress", at_least(0))
-            .param("proportional", member(&O::jump, &JumpCentringOptions::proportional),
-                   "size jumps from the learnt response (false: the paper's pure ladder)")
-            .param("kp", member(&O::pd, &PdCentringOptions::kp), "pd: rad/s of wheel speed per px")
-            .param("kd", member(&O::pd, &PdCentringOptions::kd), "pd: rad/s per px/s")
-            .param("pd_base_rad_s", member(&O::pd, &PdCentringOptions::base_rad_s),
-                   "pd: wheel speed around which it works")
-            .param("pd_sign", member(&O::pd, &PdCentringOptions::sign),
-                   "pd: +1 if more wheel speed moves the marker to +x")
-            .param("timeout_s", &O::timeout_s, "fail with code not_centred after this long",
-                   above(0))
-            .param("camera_pause_s",
-                   member(&O::camera, &control::CameraWatchOptions::pause_after_s),
-                   "no camera frame this long: hold the wheel still (no frames is not the marker "
-                   "out of view)",
-                   above(0))
-            .param("camera_silent_s",
-                   member(&O::camera, &control::CameraWatchOptions::give_up_after_s),
-                   "no camera frame this long: fail with code camera_silent", above(0))
-            .param("wheel_lag_s", member(&O::wheel_watch, &control::WheelWatchOptions::lag_s),
-                   "the wheel's reading off its command by more than wheel_tolerance_rad_s this "
-                   "long: fail with code wheel_fault",
-                   above(0))
-            .param("wheel_tolerance_rad_s",
-                   member(&O::wheel_watch, &control::WheelWatchOptions::tolerance_rad_s),
-                   "how far the wheel's reading may be off its command", above(0))
-            .returns({codes::kTargetLost, codes::kNotCentred, control::kCameraSilent,
-                      control::kWheelFault});
-    return d;
+    return Declaration<Center>(
+               "center",
+               "Algorithm 1 lines 2-11: centres the marker in image x (E <= delta) by "
+               "wheel jumps (mode jump) or the paper's simulation PD (mode pd)")
+        .with(wheel_limits<O>(&O::wheel))
+        .param("mode", &O::mode, "jump (Algorithm 1) or pd (the paper's simulation controller)",
+               one_of({"jump", "pd"}))
+        .param("delta_px", &O::delta_px, "centred when E <= delta_px", above(0))
+        .param("aim", &O::aim,
+               "marker (the paper's E) or dock: the target dock's centre seen through its tag "
+               "(the marker when the tag is not seen), so the dock lands in the end dock's plane",
+               one_of({"marker", "dock"}))
+        .param("v_f_rad_s", member(&O::jump, &JumpCentringOptions::v_f_rad_s),
+               "first jump (the paper starts at 1)", above(0))
+        .param("v_f_growth_rad_s", member(&O::jump, &JumpCentringOptions::v_f_growth_rad_s),
+               "added to v_f when a jump made no progress (line 7)", at_least(0))
+        .param("v_f_max_rad_s", member(&O::jump, &JumpCentringOptions::v_f_max_rad_s),
+               "largest jump", above(0))
+        .param("settle_s", member(&O::jump, &JumpCentringOptions::settle_s),
+               "the marker must keep still this long before a jump is judged", at_least(0))
+        .param("progress_px", member(&O::jump, &JumpCentringOptions::progress_px),
+               "E must drop this much to count as progress", at_least(0))
+        .param("proportional", member(&O::jump, &JumpCentringOptions::proportional),
+               "size jumps from the learnt response (false: the paper's pure ladder)")
+        .param("kp", member(&O::pd, &PdCentringOptions::kp), "pd: rad/s of wheel speed per px")
+        .param("kd", member(&O::pd, &PdCentringOptions::kd), "pd: rad/s per px/s")
+        .param("pd_base_rad_s", member(&O::pd, &PdCentringOptions::base_rad_s),
+               "pd: wheel speed around which it works")
+        .param("pd_sign", member(&O::pd, &PdCentringOptions::sign),
+               "pd: +1 if more wheel speed moves the marker to +x")
+        .param("timeout_s", &O::timeout_s, "fail with code not_centred after this long", above(0))
+        .with(fault_watch<O>(&O::watch,
+                             "no camera frame this long: hold the wheel still (no frames is "
+                             "not the marker out of view)"))
+        .returns(
+            {codes::kTargetLost, codes::kNotCentred, control::kCameraSilent, control::kWheelFault});
   }
 
   Center(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
-      : RobotAction(a, ctx), o_(o), jump_(o.jump), pd_(o.pd) {
+      : WheelAction(a, ctx, o.watch), o_(o), jump_(o.jump), pd_(o.pd) {
     jump_.wheel = pd_.wheel = o.wheel;
     jump_.delta_px = pd_.delta_px = o.delta_px;
     pd_.sign = o.pd.sign >= 0 ? 1 : -1;
@@ -130,40 +111,21 @@ class Center final : public RobotAction {
     return std::isfinite(marker) && have_offset_ ? marker + marker_to_dock_px_ : marker;
   }
 
-  Status on_start() override {
-    reset_tick();
+  void start() override {
     have_offset_ = false;
     jump_controller_ = control::JumpCentring(jump_);
     pd_controller_ = control::PdCentring(pd_);
-    last_sequence_ = ctx_.perception().frame_sequence();
-    camera_ = control::CameraWatch(o_.camera);
-    wheel_watch_ = control::WheelWatch(o_.wheel_watch, ctx_.robot().rig().wheel_max_speed_rad_s);
-    held_rad_s_ = -1;  // nothing commanded yet
-    return on_running();
   }
-  Status on_running() override {
-    const double dt = begin_tick();
+  std::string doing() const override {
+    return fmt::format("centring (the wheel held at {:.1f} rad/s, {} jumps)",
+                       std::max(held_rad_s(), 0.0), jump_controller_.jumps());
+  }
+  Status step(double dt, bool fresh) override {
     Perception& p = ctx_.perception();
     world::Robot& robot = ctx_.robot();
     const double now = robot.now();
     control::BlobReading reading;
-    const bool fresh = p.frame_sequence() != last_sequence_;
-    camera_.step(now, fresh);
-    if (camera_.given_up())
-      return fail(control::kCameraSilent,
-                  fmt::format("no camera frame for {:.1f} s while centring (the wheel held at "
-                              "{:.1f} rad/s, {} jumps)",
-                              camera_.silent_for_s(), std::max(held_rad_s_, 0.0),
-                              jump_controller_.jumps()));
-    if (camera_.silent()) {
-      // No frames is not "the marker left the view": hold the wheel where it
-      // is (a constant speed does not turn the rig) and wait for frames; the
-      // controller resumes from the next one.
-      const double measured = robot.wheel_speed();
-      return command_wheel(held_rad_s_ < 0 ? measured : held_rad_s_, measured);
-    }
     if (fresh) {
-      last_sequence_ = p.frame_sequence();
       reading.fresh = true;
       reading.signed_error_px = signed_error(p);
       ctx_.last_blob_error_px = p.blob().error_px();
@@ -197,33 +159,17 @@ class Center final : public RobotAction {
     return Status::kRunning;
   }
 
-  // Commands the wheel and watches that its reading (`measured`, this
-  // tick's) follows: FAILURE wheel_fault when it has not, for wheel_lag_s;
-  // else RUNNING.
-  Status command_wheel(double rad_s, double measured) {
-    world::Robot& robot = ctx_.robot();
-    robot.command_wheel_speed(rad_s);
-    held_rad_s_ = rad_s;
-    wheel_watch_.step(robot.now(), rad_s, measured);
-    if (wheel_watch_.faulty()) return fail(control::kWheelFault, wheel_watch_.why());
-    return Status::kRunning;
-  }
-
   const Options o_;
-  control::CameraWatch camera_;
-  control::WheelWatch wheel_watch_;
-  double held_rad_s_ = 0;
   control::JumpCentringOptions jump_;
   control::PdCentringOptions pd_;
   control::JumpCentring jump_controller_;
   control::PdCentring pd_controller_;
-  std::uint64_t last_sequence_ = 0;
   double marker_to_dock_px_ = 0;
   bool have_offset_ = false;
 };
 
 }  // namespace
 
-const NodeDeclaration& center_node() { return Center::declaration(); }
+const NodeDeclaration& center_node() { return declaration_of<Center>(); }
 
 }  // namespace dock6d::skills::nodes
