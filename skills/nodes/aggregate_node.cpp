@@ -17,42 +17,36 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
-using world::kinematics::ChainKinematics;
+// What a mission sets (the meanings are in Aggregate::declare()).
+struct AggregateOptions {
+  std::vector<double> reach_position_m = {0.0, 0.2, -0.37};
+  std::vector<double> reach_rpy_deg = {180, 0, 0};
+  double speed_rad_s = 0.3;
+  bool move = true;
+  bool balance_wheel = true;
+};
 
-class Aggregate final : public ArmAction {
+class Aggregate final : public ArmNode<AggregateOptions> {
  public:
-  // What a mission sets (the meanings are in declaration()).
-  struct Options {
-    std::vector<double> reach_position_m = {0.0, 0.2, -0.37};
-    std::vector<double> reach_rpy_deg = {180, 0, 0};
-    double speed_rad_s = 0.3;
-    bool move = true;
-    bool balance_wheel = true;
-  };
-
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<Aggregate>& declaration() {
-    using O = Options;
-    static const auto d =
-        Declaration<Aggregate>("aggregate", exec::NodeKind::kAction,
-                               "Makes the docked module part of the arm (6 -> 9 DOF) and moves the "
-                               "new end dock to a pose the shorter arm cannot reach")
-            .param("reach_position_m", &O::reach_position_m,
-                   "the new end dock's goal position (arm-base frame)")
-            .param("reach_rpy_deg", &O::reach_rpy_deg,
-                   "its orientation, roll pitch yaw (arm-base frame)")
-            .param("speed_rad_s", &O::speed_rad_s, "joint speed", above(0))
-            .param("move", &O::move, "false: only aggregate")
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
-            .returns({codes::kAggregateFailed, codes::kIkUnreachable, codes::kLiftFailed,
-                      codes::kArmStalled});
-    return d;
+  static Declaration<Aggregate> declare() {
+    return Declaration<Aggregate>(
+               "aggregate",
+               "Makes the docked module part of the arm (6 -> 9 DOF) and moves the "
+               "new end dock to a pose the shorter arm cannot reach")
+        .param("reach_position_m", &AggregateOptions::reach_position_m,
+               "the new end dock's goal position (arm-base frame)")
+        .param("reach_rpy_deg", &AggregateOptions::reach_rpy_deg,
+               "its orientation, roll pitch yaw (arm-base frame)")
+        .param("speed_rad_s", &AggregateOptions::speed_rad_s, "joint speed", above(0))
+        .param("move", &AggregateOptions::move, "false: only aggregate")
+        .param("balance_wheel", &AggregateOptions::balance_wheel, kBalanceWheelDoc)
+        .returns({codes::kAggregateFailed, codes::kIkUnreachable, codes::kLiftFailed,
+                  codes::kArmStalled});
   }
 
-  Aggregate(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
-      : ArmAction(a, ctx, o.balance_wheel), o_(o) {
+  Aggregate(exec::NodeArgs& a, SkillContext& ctx, const Options& o) : ArmNode(a, ctx, o) {
     const std::vector<double>& p = o.reach_position_m;
     const std::vector<double>& r = o.reach_rpy_deg;
     if (p.size() != 3 || r.size() != 3)
@@ -68,9 +62,7 @@ class Aggregate final : public ArmAction {
   }
 
  private:
-  Status on_start() override {
-    reset_tick();
-    begin_tick();
+  Status start() override {
     world::Robot& robot = ctx_.robot();
     // How close the arm as it is now can get to the reach pose.
     const world::model::Chain before = robot.chain();
@@ -132,8 +124,7 @@ class Aggregate final : public ArmAction {
     follower_.start(std::move(waypoints), {.speed_rad_s = path->speed_rad_s}, robot.now());
     return Status::kRunning;
   }
-  Status on_running() override {
-    begin_tick();
+  Status running() override {
     world::Robot& robot = ctx_.robot();
     if (!robot.dock_status().latched)
       return fail(codes::kLiftFailed, "the module came off while reaching");
@@ -143,11 +134,10 @@ class Aggregate final : public ArmAction {
     });
   }
 
-  const Options o_;
   Pose reach_ = Pose::Identity();
 };
 }  // namespace
 
-const NodeDeclaration& aggregate_node() { return Aggregate::declaration(); }
+const NodeDeclaration& aggregate_node() { return declaration_of<Aggregate>(); }
 
 }  // namespace dock6d::skills::nodes

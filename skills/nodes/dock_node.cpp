@@ -14,66 +14,60 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
-using world::kinematics::ChainKinematics;
+// What a mission sets (the meanings are in Dock::declare()).
+struct DockOptions {
+  double speed_rad_s = 0.12;
+  double latch_timeout_s = 1.5;
+  double timeout_s = 40;
+  double search_m = 0.0;
+  double search_step_m = 0.004;
+  double search_lift_m = 0.003;
+  double search_speed_rad_s = 0.25;
+  double probe_m = 0.006;
+  bool balance_wheel = true;
+};
 
-class Dock final : public ArmAction {
+class Dock final : public ArmNode<DockOptions> {
  public:
-  // What a mission sets (the meanings are in declaration()).
-  struct Options {
-    double speed_rad_s = 0.12;
-    double latch_timeout_s = 1.5;
-    double timeout_s = 40;
-    double search_m = 0.0;
-    double search_step_m = 0.004;
-    double search_lift_m = 0.003;
-    double search_speed_rad_s = 0.25;
-    double probe_m = 0.006;
-    bool balance_wheel = true;
-  };
-
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<Dock>& declaration() {
-    using O = Options;
-    static const auto d =
-        Declaration<Dock>("dock", exec::NodeKind::kAction,
-                          "Final approach along the dock axis (on down it up to probe_m when it "
-                          "ends without a touch), latch where the docks meet, verify; after a miss "
-                          "a capture search (search_m); fails with dock_miss (and backs out to the "
-                          "pre-dock pose) when the latch does not hold")
-            .input<DockPath>("path", "the path from plan_dock")
-            .param("speed_rad_s", &O::speed_rad_s, "joint speed on the approach", above(0))
-            .param("latch_timeout_s", &O::latch_timeout_s, "wait this long for the latch", above(0))
-            .param("timeout_s", &O::timeout_s, "fail with timeout after this long", above(0))
-            .param("search_m", &O::search_m,
-                   "after a miss (in contact, or in the air), peck for the capture envelope this "
-                   "far either way across the bar (the mating pose shifted along arm-base y), "
-                   "where the rig carries the target (0: off)",
-                   at_least(0))
-            .param("search_step_m", &O::search_step_m, "peck spacing (the envelope is 4 mm)",
-                   above(0))
-            .param("search_lift_m", &O::search_lift_m, "lift this far off the face between pecks",
-                   above(0))
-            .param("search_speed_rad_s", &O::search_speed_rad_s, "joint speed while searching",
-                   above(0))
-            .param("probe_m", &O::probe_m,
-                   "no contact at the end of the approach: on down the axis this much further "
-                   "until the docks touch (the pecks of the search go as deep); 0: no further",
-                   at_least(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
-            .returns({codes::kDockMiss, codes::kTimeout});
-    return d;
+  static Declaration<Dock> declare() {
+    return Declaration<Dock>(
+               "dock",
+               "Final approach along the dock axis (on down it up to probe_m when it "
+               "ends without a touch), latch where the docks meet, verify; after a miss "
+               "a capture search (search_m); fails with dock_miss (and backs out to the "
+               "pre-dock pose) when the latch does not hold")
+        .input<DockPath>("path", "the path from plan_dock")
+        .param("speed_rad_s", &DockOptions::speed_rad_s, "joint speed on the approach", above(0))
+        .param("latch_timeout_s", &DockOptions::latch_timeout_s, "wait this long for the latch",
+               above(0))
+        .param("timeout_s", &DockOptions::timeout_s, "fail with timeout after this long", above(0))
+        .param("search_m", &DockOptions::search_m,
+               "after a miss (in contact, or in the air), peck for the capture envelope this "
+               "far either way across the bar (the mating pose shifted along arm-base y), "
+               "where the rig carries the target (0: off)",
+               at_least(0))
+        .param("search_step_m", &DockOptions::search_step_m, "peck spacing (the envelope is 4 mm)",
+               above(0))
+        .param("search_lift_m", &DockOptions::search_lift_m,
+               "lift this far off the face between pecks", above(0))
+        .param("search_speed_rad_s", &DockOptions::search_speed_rad_s,
+               "joint speed while searching", above(0))
+        .param("probe_m", &DockOptions::probe_m,
+               "no contact at the end of the approach: on down the axis this much further "
+               "until the docks touch (the pecks of the search go as deep); 0: no further",
+               at_least(0))
+        .param("balance_wheel", &DockOptions::balance_wheel, kBalanceWheelDoc)
+        .returns({codes::kDockMiss, codes::kTimeout});
   }
 
   Dock(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
-      : ArmAction(a, ctx, o.balance_wheel), o_(o), path_(a.input<DockPath>("path")) {}
+      : ArmNode(a, ctx, o), path_(a.input<DockPath>("path")) {}
 
  private:
   enum class Phase { kApproach, kProbe, kLatch, kSearch };
-  Status on_start() override {
-    reset_tick();
-    begin_tick();
+  Status start() override {
     const DockPath& p = path_.get();
     if (p.dof != ctx_.robot().chain().dof() || p.approach.empty())
       return fail(codes::kDockMiss, "the path does not fit the arm");
@@ -84,8 +78,7 @@ class Dock final : public ArmAction {
     touched_ = false;
     return on_running();
   }
-  Status on_running() override {
-    begin_tick();
+  Status running() override {
     world::Robot& robot = ctx_.robot();
     const double now = robot.now();
     if (elapsed() > o_.timeout_s) return fail(codes::kTimeout, "docking took too long");
@@ -331,7 +324,6 @@ class Dock final : public ArmAction {
             .stall_s = stall_s};
   }
 
-  const Options o_;
   exec::Input<DockPath> path_;
   double latch_start_s_ = 0;
   Phase phase_ = Phase::kApproach;
@@ -349,6 +341,6 @@ class Dock final : public ArmAction {
 };
 }  // namespace
 
-const NodeDeclaration& dock_node() { return Dock::declaration(); }
+const NodeDeclaration& dock_node() { return declaration_of<Dock>(); }
 
 }  // namespace dock6d::skills::nodes

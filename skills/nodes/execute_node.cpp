@@ -10,38 +10,32 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
+// What a mission sets (the meanings are in Execute::declare()).
+struct ExecuteOptions {
+  ArmMove move;
+  bool balance_wheel = true;
+};
 
-class Execute final : public ArmAction {
+class Execute final : public ArmNode<ExecuteOptions> {
  public:
-  // What a mission sets (the meanings are in declaration()).
-  struct Options {
-    ArmMove move;
-    bool balance_wheel = true;
-  };
-
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<Execute>& declaration() {
-    using O = Options;
-    static const auto d =
-        Declaration<Execute>(
-            "execute", exec::NodeKind::kAction,
-            "Follows the path's transit to the pre-dock pose (halted: the arm holds where it is)")
-            .input<DockPath>("path", "the path from plan_dock")
-            .with(arm_move<O>(&O::move, "joint speed (largest joint), smooth starts and stops"))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
-            .returns({codes::kIkUnreachable, codes::kTimeout, codes::kArmStalled});
-    return d;
+  static Declaration<Execute> declare() {
+    return Declaration<Execute>("execute",
+                                "Follows the path's transit to the pre-dock pose (halted: the arm "
+                                "holds where it is)")
+        .input<DockPath>("path", "the path from plan_dock")
+        .with(arm_move<ExecuteOptions>(&ExecuteOptions::move,
+                                       "joint speed (largest joint), smooth starts and stops"))
+        .param("balance_wheel", &ExecuteOptions::balance_wheel, kBalanceWheelDoc)
+        .returns({codes::kIkUnreachable, codes::kTimeout, codes::kArmStalled});
   }
 
   Execute(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
-      : ArmAction(a, ctx, o.balance_wheel), o_(o), path_(a.input<DockPath>("path")) {}
+      : ArmNode(a, ctx, o), path_(a.input<DockPath>("path")) {}
 
  private:
-  Status on_start() override {
-    reset_tick();
-    begin_tick();
+  Status start() override {
     const DockPath& p = path_.get();
     if (p.dof != ctx_.robot().chain().dof())
       return fail(codes::kIkUnreachable, fmt::format("the path is for {} joints, the arm has {}",
@@ -49,8 +43,7 @@ class Execute final : public ArmAction {
     follower_.start(p.transit, o_.move.follower(), ctx_.robot().now());
     return on_running();
   }
-  Status on_running() override {
-    begin_tick();
+  Status running() override {
     const Status s = follow([this] {
       return fmt::format("no progress at waypoint {} of {} ({:.3f} rad off)", follower_.index() + 1,
                          follower_.size(), follower_.error_rad());
@@ -61,12 +54,11 @@ class Execute final : public ArmAction {
   }
   void on_halted() override { follower_.hold(ctx_.robot()); }
 
-  const Options o_;
   exec::Input<DockPath> path_;
 };
 
 }  // namespace
 
-const NodeDeclaration& execute_node() { return Execute::declaration(); }
+const NodeDeclaration& execute_node() { return declaration_of<Execute>(); }
 
 }  // namespace dock6d::skills::nodes

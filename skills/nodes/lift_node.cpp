@@ -13,42 +13,33 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
-using world::kinematics::ChainKinematics;
+// What a mission sets (the meanings are in Lift::declare()).
+struct LiftOptions {
+  double height_m = 0.05;
+  double speed_rad_s = 0.3;
+  double hold_s = 2.0;
+  bool balance_wheel = true;
+};
 
-class Lift final : public ArmAction {
+class Lift final : public ArmNode<LiftOptions> {
  public:
-  // What a mission sets (the meanings are in declaration()).
-  struct Options {
-    double height_m = 0.05;
-    double speed_rad_s = 0.3;
-    double hold_s = 2.0;
-    bool balance_wheel = true;
-  };
+  using ArmNode::ArmNode;
 
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<Lift>& declaration() {
-    using O = Options;
-    static const auto d =
-        Declaration<Lift>("lift", exec::NodeKind::kAction,
-                          "Lifts the docked target clear (back out along the dock axis, or "
-                          "straight up) and holds it; fails with lift_failed")
-            .param("height_m", &O::height_m, "how far up", above(0))
-            .param("speed_rad_s", &O::speed_rad_s, "joint speed", above(0))
-            .param("hold_s", &O::hold_s, "hold it there this long", at_least(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
-            .returns({codes::kLiftFailed});
-    return d;
+  static Declaration<Lift> declare() {
+    return Declaration<Lift>("lift",
+                             "Lifts the docked target clear (back out along the dock axis, or "
+                             "straight up) and holds it; fails with lift_failed")
+        .param("height_m", &LiftOptions::height_m, "how far up", above(0))
+        .param("speed_rad_s", &LiftOptions::speed_rad_s, "joint speed", above(0))
+        .param("hold_s", &LiftOptions::hold_s, "hold it there this long", at_least(0))
+        .param("balance_wheel", &LiftOptions::balance_wheel, kBalanceWheelDoc)
+        .returns({codes::kLiftFailed});
   }
 
-  Lift(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
-      : ArmAction(a, ctx, o.balance_wheel), o_(o) {}
-
  private:
-  Status on_start() override {
-    reset_tick();
-    begin_tick();
+  Status start() override {
     world::Robot& robot = ctx_.robot();
     if (!robot.dock_status().latched) return fail(codes::kLiftFailed, "nothing is latched to lift");
     const ChainKinematics& kin = kin_.get(robot.chain());
@@ -96,8 +87,7 @@ class Lift final : public ArmAction {
     holding_ = false;
     return on_running();
   }
-  Status on_running() override {
-    begin_tick();
+  Status running() override {
     world::Robot& robot = ctx_.robot();
     if (!robot.dock_status().latched)
       return fail(codes::kLiftFailed, "the target came off the dock");
@@ -117,12 +107,11 @@ class Lift final : public ArmAction {
     return Status::kRunning;
   }
 
-  const Options o_;
   bool holding_ = false;
   double hold_start_s_ = 0;
 };
 }  // namespace
 
-const NodeDeclaration& lift_node() { return Lift::declaration(); }
+const NodeDeclaration& lift_node() { return declaration_of<Lift>(); }
 
 }  // namespace dock6d::skills::nodes

@@ -18,7 +18,18 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
+// What a mission sets (the meanings are in Locate::declare()).
+struct LocateOptions {
+  int samples = 6;
+  double settle_s = 0.3;
+  double timeout_s = 8;
+  bool fit_aspect = true;
+  double reframe_after_s = 2.0;
+  double step_back_m = 0.04;
+  int max_steps = 3;
+  double step_speed_rad_s = 0.2;
+  bool balance_wheel = true;
+};
 
 // When the marker is in view but no tag is seen for reframe_after_s (the
 // tag's far edge cut off at the image border, or behind the arm's own end
@@ -27,60 +38,46 @@ using exec::Status;
 // and the sighting starts over from there. Each step is step_back_m longer
 // than the one before, over the node's life: a retry after target_lost
 // looks from farther back than the attempt that failed.
-class Locate final : public ArmAction {
+class Locate final : public ArmNode<LocateOptions> {
  public:
-  // What a mission sets (the meanings are in declaration()).
-  struct Options {
-    int samples = 6;
-    double settle_s = 0.3;
-    double timeout_s = 8;
-    bool fit_aspect = true;
-    double reframe_after_s = 2.0;
-    double step_back_m = 0.04;
-    int max_steps = 3;
-    double step_speed_rad_s = 0.2;
-    bool balance_wheel = true;
-  };
-
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<Locate>& declaration() {
-    using O = Options;
-    static const auto d =
-        Declaration<Locate>("locate", exec::NodeKind::kAction,
-                            "Target dock pose in the arm-base frame: tag pose x camera calibration "
-                            "x forward kinematics, robust mean of several sightings")
-            .output<Pose>("out", "the target dock pose (arm-base frame)")
-            .param("samples", &O::samples, "tag sightings averaged", at_least(1))
-            .param("settle_s", &O::settle_s,
-                   "wait this long with the arm held before the first sighting", at_least(0))
-            .param("timeout_s", &O::timeout_s, "fail with target_lost after this long", above(0))
-            .param("fit_aspect", &O::fit_aspect,
-                   "fit the camera's pixel aspect (fx / fy) to the sightings' tag corners and "
-                   "locate with it (a 1 % aspect error tilts an oblique tag's pose by 2 deg; "
-                   "skills/vision/tag_aspect.hpp)")
-            .param("reframe_after_s", &O::reframe_after_s,
-                   "the marker in view but no tag seen this long: the camera steps back along its "
-                   "optical axis and looks again (0: never)",
-                   at_least(0))
-            .param("step_back_m", &O::step_back_m,
-                   "the first step back; each later one (a retry after target_lost too) is this "
-                   "much longer",
-                   above(0))
-            .param("max_steps", &O::max_steps, "steps back in the node's life at most", at_least(0))
-            .param("step_speed_rad_s", &O::step_speed_rad_s, "joint speed of a step back", above(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
-            .returns({codes::kTargetLost});
-    return d;
+  static Declaration<Locate> declare() {
+    return Declaration<Locate>(
+               "locate",
+               "Target dock pose in the arm-base frame: tag pose x camera calibration "
+               "x forward kinematics, robust mean of several sightings")
+        .output<Pose>("out", "the target dock pose (arm-base frame)")
+        .param("samples", &LocateOptions::samples, "tag sightings averaged", at_least(1))
+        .param("settle_s", &LocateOptions::settle_s,
+               "wait this long with the arm held before the first sighting", at_least(0))
+        .param("timeout_s", &LocateOptions::timeout_s, "fail with target_lost after this long",
+               above(0))
+        .param("fit_aspect", &LocateOptions::fit_aspect,
+               "fit the camera's pixel aspect (fx / fy) to the sightings' tag corners and "
+               "locate with it (a 1 % aspect error tilts an oblique tag's pose by 2 deg; "
+               "skills/vision/tag_aspect.hpp)")
+        .param("reframe_after_s", &LocateOptions::reframe_after_s,
+               "the marker in view but no tag seen this long: the camera steps back along its "
+               "optical axis and looks again (0: never)",
+               at_least(0))
+        .param("step_back_m", &LocateOptions::step_back_m,
+               "the first step back; each later one (a retry after target_lost too) is this "
+               "much longer",
+               above(0))
+        .param("max_steps", &LocateOptions::max_steps, "steps back in the node's life at most",
+               at_least(0))
+        .param("step_speed_rad_s", &LocateOptions::step_speed_rad_s, "joint speed of a step back",
+               above(0))
+        .param("balance_wheel", &LocateOptions::balance_wheel, kBalanceWheelDoc)
+        .returns({codes::kTargetLost});
   }
 
   Locate(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
-      : ArmAction(a, ctx, o.balance_wheel), o_(o), out_(a.output<Pose>("out")) {}
+      : ArmNode(a, ctx, o), out_(a.output<Pose>("out")) {}
 
  private:
-  Status on_start() override {
-    reset_tick();
-    begin_tick();
+  Status start() override {
     sightings_.clear();
     control::hold_here(ctx_.robot());
     last_sequence_ = ctx_.perception().frame_sequence();
@@ -115,8 +112,7 @@ class Locate final : public ArmAction {
                     {.speed_rad_s = o_.step_speed_rad_s, .position_tol_rad = 0.008}, robot.now());
     return true;
   }
-  Status on_running() override {
-    begin_tick();
+  Status running() override {
     Perception& p = ctx_.perception();
     world::Robot& robot = ctx_.robot();
     if (moving_) {
@@ -218,7 +214,6 @@ class Locate final : public ArmAction {
   // A fitted aspect further than this from 1 is a bad fit, not the camera.
   static constexpr double kMaxAspectError = 0.05;
 
-  const Options o_;
   exec::Output<Pose> out_;
   std::vector<Sighting> sightings_;
   std::uint64_t last_sequence_ = 0;
@@ -230,6 +225,6 @@ class Locate final : public ArmAction {
 
 }  // namespace
 
-const NodeDeclaration& locate_node() { return Locate::declaration(); }
+const NodeDeclaration& locate_node() { return declaration_of<Locate>(); }
 
 }  // namespace dock6d::skills::nodes

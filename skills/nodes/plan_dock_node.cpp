@@ -15,8 +15,6 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
-
 // "particles=200, iterations=100" -> {particles: 200, iterations: 100}.
 plan::IkParams parse_solver_params(const std::string& text) {
   plan::IkParams params;
@@ -58,52 +56,48 @@ class PlanDock final : public exec::SyncActionNode {
 
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<PlanDock>& declaration() {
+  static Declaration<PlanDock> declare() {
     using O = Options;
     using docking::DockPathOptions;
-    static const auto d =
-        Declaration<PlanDock>("plan_dock", exec::NodeKind::kAction,
-                              "Pre-dock and dock poses and a path to them (IK solver by name; "
-                              "pso_paper is the paper's 1000 x 500 PSO)")
-            .input<Pose>("target", "the target dock pose (arm-base frame)")
-            .output<DockPath>("out", "the path")
-            .param("solver", &O::solver, "IK solver for the dock poses: fast, pso or pso_paper")
-            .param("solver_params", &O::solver_params,
-                   "solver parameters, e.g. \"particles=200, iterations=100\"")
-            .param("standoff_m", member(&O::path, &DockPathOptions::standoff_m),
-                   "pre-dock distance out along the dock axis", above(0))
-            .param("hover_m", member(&O::path, &DockPathOptions::hover_m),
-                   "the transit comes down the dock axis from this far out", above(0))
-            .param("approach_step_m", member(&O::path, &DockPathOptions::approach_step_m),
-                   "waypoint spacing of the approach", above(0))
-            .param("overtravel_m", member(&O::path, &DockPathOptions::overtravel_m),
-                   "the approach ends this far past the mating pose", at_least(0))
-            .param("max_position_error_m", member(&O::path, &DockPathOptions::max_position_error_m),
-                   "largest IK residual accepted at the dock pose", above(0))
-            .param("twists", member(&O::path, &DockPathOptions::twists),
-                   "dock symmetry: turns about the axis tried", at_least(1))
-            .param(
-                "min_face_clearance_m", member(&O::path, &DockPathOptions::min_face_clearance_m),
-                "the last module's bodies stay this far behind the end-dock face on the approach "
-                "(negative: a rough plan that may touch, e.g. only to choose where to look from)")
-            .param("tilt_steps", member(&O::path, &DockPathOptions::tilt_steps),
-                   "when the located axis cannot be followed, try axes tilted by 1..tilt_steps "
-                   "steps (eight directions each; 0: the located axis only)",
-                   at_least(0))
-            .param("tilt_step_deg", &O::tilt_step_deg,
-                   "tilt step (keep tilt_steps x step inside the dock's angular capture envelope)",
-                   above(0))
-            .param(
-                "transit_clear_m", member(&O::path, &DockPathOptions::transit_clear_radius_m),
-                "the transit keeps the end dock's centre this far from the target's axis wherever "
-                "it is lower than the pre-dock pose (the end module beside the target module)",
-                above(0))
-            .param("lift_check_m", member(&O::path, &DockPathOptions::lift_check_m),
-                   "prefer dock configurations the docked pair can be lifted this far from with "
-                   "the proximal joints (0: no check)",
-                   at_least(0))
-            .returns({codes::kIkUnreachable});
-    return d;
+    return Declaration<PlanDock>("plan_dock",
+                                 "Pre-dock and dock poses and a path to them (IK solver by name; "
+                                 "pso_paper is the paper's 1000 x 500 PSO)")
+        .input<Pose>("target", "the target dock pose (arm-base frame)")
+        .output<DockPath>("out", "the path")
+        .param("solver", &O::solver, "IK solver for the dock poses: fast, pso or pso_paper")
+        .param("solver_params", &O::solver_params,
+               "solver parameters, e.g. \"particles=200, iterations=100\"")
+        .param("standoff_m", member(&O::path, &DockPathOptions::standoff_m),
+               "pre-dock distance out along the dock axis", above(0))
+        .param("hover_m", member(&O::path, &DockPathOptions::hover_m),
+               "the transit comes down the dock axis from this far out", above(0))
+        .param("approach_step_m", member(&O::path, &DockPathOptions::approach_step_m),
+               "waypoint spacing of the approach", above(0))
+        .param("overtravel_m", member(&O::path, &DockPathOptions::overtravel_m),
+               "the approach ends this far past the mating pose", at_least(0))
+        .param("max_position_error_m", member(&O::path, &DockPathOptions::max_position_error_m),
+               "largest IK residual accepted at the dock pose", above(0))
+        .param("twists", member(&O::path, &DockPathOptions::twists),
+               "dock symmetry: turns about the axis tried", at_least(1))
+        .param("min_face_clearance_m", member(&O::path, &DockPathOptions::min_face_clearance_m),
+               "the last module's bodies stay this far behind the end-dock face on the approach "
+               "(negative: a rough plan that may touch, e.g. only to choose where to look from)")
+        .param("tilt_steps", member(&O::path, &DockPathOptions::tilt_steps),
+               "when the located axis cannot be followed, try axes tilted by 1..tilt_steps "
+               "steps (eight directions each; 0: the located axis only)",
+               at_least(0))
+        .param("tilt_step_deg", &O::tilt_step_deg,
+               "tilt step (keep tilt_steps x step inside the dock's angular capture envelope)",
+               above(0))
+        .param("transit_clear_m", member(&O::path, &DockPathOptions::transit_clear_radius_m),
+               "the transit keeps the end dock's centre this far from the target's axis wherever "
+               "it is lower than the pre-dock pose (the end module beside the target module)",
+               above(0))
+        .param("lift_check_m", member(&O::path, &DockPathOptions::lift_check_m),
+               "prefer dock configurations the docked pair can be lifted this far from with "
+               "the proximal joints (0: no check)",
+               at_least(0))
+        .returns({codes::kIkUnreachable});
   }
 
   PlanDock(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
@@ -166,6 +160,6 @@ class PlanDock final : public exec::SyncActionNode {
 
 }  // namespace
 
-const NodeDeclaration& plan_dock_node() { return PlanDock::declaration(); }
+const NodeDeclaration& plan_dock_node() { return declaration_of<PlanDock>(); }
 
 }  // namespace dock6d::skills::nodes

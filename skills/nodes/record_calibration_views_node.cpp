@@ -21,7 +21,6 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
 using Pose = Eigen::Isometry3d;
 using world::kinematics::ChainKinematics;
 constexpr double kDeg = M_PI / 180;
@@ -59,61 +58,59 @@ class RecordCalibrationViews final : public ArmAction {
     bool balance_wheel = true;
   };
 
-  static const Declaration<RecordCalibrationViews>& declaration() {
+  static Declaration<RecordCalibrationViews> declare() {
     using O = Options;
-    static const auto d =
-        Declaration<RecordCalibrationViews>(
-            "record_calibration_views", exec::NodeKind::kAction,
-            "Finds the tag board in view, then moves the arm through `views` poses that keep it "
-            "in view with their camera rotations spread about two axes in the board's plane, "
-            "and at each pose averages the encoders while the arm stands and takes a frame: the "
-            "data of a chain calibration (solve_calibration)")
-            .param("views", &O::views,
-                   "poses to record (besides the survey pose, which finds the board)", at_least(3))
-            .param("seed", &O::seed, "seeds the random candidate poses", at_least(0))
-            .param("tag_size_m", &O::tag_size_m, "the board's tags' black-border edge", above(0))
-            .param("min_tags", &O::min_tags,
-                   "board tags a frame must show (fewer at the survey: FAILURE target_lost; at a "
-                   "pose: the view is dropped)",
-                   at_least(1))
-            .param("range_rad", &O::range_rad,
-                   "candidate poses: each joint uniform within this of the survey pose", above(0))
-            .param("candidates", &O::candidates, "random candidate poses drawn", at_least(1))
-            .param("max_tilt_deg", &O::max_tilt_deg,
-                   "the optical axis at most this far from the board's normal", above(0))
-            .param("min_distance_m", &O::min_distance_m, "board corners at least this far ahead",
-                   above(0))
-            .param("max_distance_m", &O::max_distance_m, "... and at most this far", above(0))
-            .param("in_view_fraction", &O::in_view_fraction,
-                   "share of the surveyed tag corners a pose must keep in the image", above(0))
-            .param("margin_px", &O::margin_px, "... this far inside its border", at_least(0))
-            .param("clearance_m", &O::clearance_m,
-                   "every joint, the end dock and the camera stay this far above the board's "
-                   "plane, at the poses and on the way",
-                   above(0))
-            .param("min_spread_deg", &O::min_spread_deg,
-                   "the chosen poses' camera rotations must spread this much (standard "
-                   "deviation) about each of two axes in the board's plane, else FAILURE "
-                   "ik_unreachable",
-                   at_least(0))
-            .param("settle_s", &O::settle_s,
-                   "wait this long at a pose before reading (the rig, turned by the move, comes "
-                   "to rest)",
-                   at_least(0))
-            .param("approach_rad", &O::approach_rad,
-                   "reach every pose from this far below in every joint, so that a joint its "
-                   "load does not hold on one side of its gear play rests on the same side at "
-                   "every pose",
-                   at_least(0))
-            .param("average_s", &O::average_s,
-                   "average the encoders this long (every tick) while the arm stands", at_least(0))
-            .param("speed_rad_s", &O::speed_rad_s, "joint speed (largest joint)", above(0))
-            .param("stall_s", &O::stall_s, "fail with arm_stalled after this long without progress",
-                   above(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
-            .output<CalibrationViews>("out", "the blackboard entry for the recorded views")
-            .returns({codes::kTargetLost, codes::kIkUnreachable, codes::kArmStalled});
-    return d;
+    return Declaration<RecordCalibrationViews>(
+               "record_calibration_views",
+               "Finds the tag board in view, then moves the arm through `views` poses that keep it "
+               "in view with their camera rotations spread about two axes in the board's plane, "
+               "and at each pose averages the encoders while the arm stands and takes a frame: the "
+               "data of a chain calibration (solve_calibration)")
+        .param("views", &O::views,
+               "poses to record (besides the survey pose, which finds the board)", at_least(3))
+        .param("seed", &O::seed, "seeds the random candidate poses", at_least(0))
+        .param("tag_size_m", &O::tag_size_m, "the board's tags' black-border edge", above(0))
+        .param("min_tags", &O::min_tags,
+               "board tags a frame must show (fewer at the survey: FAILURE target_lost; at a "
+               "pose: the view is dropped)",
+               at_least(1))
+        .param("range_rad", &O::range_rad,
+               "candidate poses: each joint uniform within this of the survey pose", above(0))
+        .param("candidates", &O::candidates, "random candidate poses drawn", at_least(1))
+        .param("max_tilt_deg", &O::max_tilt_deg,
+               "the optical axis at most this far from the board's normal", above(0))
+        .param("min_distance_m", &O::min_distance_m, "board corners at least this far ahead",
+               above(0))
+        .param("max_distance_m", &O::max_distance_m, "... and at most this far", above(0))
+        .param("in_view_fraction", &O::in_view_fraction,
+               "share of the surveyed tag corners a pose must keep in the image", above(0))
+        .param("margin_px", &O::margin_px, "... this far inside its border", at_least(0))
+        .param("clearance_m", &O::clearance_m,
+               "every joint, the end dock and the camera stay this far above the board's "
+               "plane, at the poses and on the way",
+               above(0))
+        .param("min_spread_deg", &O::min_spread_deg,
+               "the chosen poses' camera rotations must spread this much (standard "
+               "deviation) about each of two axes in the board's plane, else FAILURE "
+               "ik_unreachable",
+               at_least(0))
+        .param("settle_s", &O::settle_s,
+               "wait this long at a pose before reading (the rig, turned by the move, comes "
+               "to rest)",
+               at_least(0))
+        .param("approach_rad", &O::approach_rad,
+               "reach every pose from this far below in every joint, so that a joint its "
+               "load does not hold on one side of its gear play rests on the same side at "
+               "every pose",
+               at_least(0))
+        .param("average_s", &O::average_s,
+               "average the encoders this long (every tick) while the arm stands", at_least(0))
+        .param("speed_rad_s", &O::speed_rad_s, "joint speed (largest joint)", above(0))
+        .param("stall_s", &O::stall_s, "fail with arm_stalled after this long without progress",
+               above(0))
+        .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
+        .output<CalibrationViews>("out", "the blackboard entry for the recorded views")
+        .returns({codes::kTargetLost, codes::kIkUnreachable, codes::kArmStalled});
   }
 
   RecordCalibrationViews(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
@@ -402,7 +399,7 @@ class RecordCalibrationViews final : public ArmAction {
 }  // namespace
 
 const NodeDeclaration& record_calibration_views_node() {
-  return RecordCalibrationViews::declaration();
+  return declaration_of<RecordCalibrationViews>();
 }
 
 }  // namespace dock6d::skills::nodes

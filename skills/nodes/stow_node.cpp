@@ -14,48 +14,40 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
-using world::kinematics::ChainKinematics;
+// What a mission sets (the meanings are in Stow::declare()).
+struct StowOptions {
+  double speed_rad_s = 0.6;
+  double raise_m = 0.05;
+  bool balance_wheel = true;
+};
 
-class Stow final : public ArmAction {
+class Stow final : public ArmNode<StowOptions> {
  public:
-  // What a mission sets (the meanings are in declaration()).
-  struct Options {
-    double speed_rad_s = 0.6;
-    double raise_m = 0.05;
-    bool balance_wheel = true;
-  };
-
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<Stow>& declaration() {
-    using O = Options;
-    static const auto d =
-        Declaration<Stow>(
-            "stow", exec::NodeKind::kAction,
-            "Returns the arm to its search pose (the joints at the start): back along the last "
-            "dock path when given and the arm is on it, otherwise straight up first")
-            .param("speed_rad_s", &O::speed_rad_s, "joint speed", above(0))
-            .param("raise_m", &O::raise_m, "first move the end dock up this much", at_least(0))
-            .input<DockPath>(
-                "path",
-                "the last dock path (e.g. \"{path}\"): when the arm is on it, back out along it "
-                "the way it came, then home (the first attempt has none yet)")
-            .optional()
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
-            .returns({codes::kArmStalled});
-    return d;
+  static Declaration<Stow> declare() {
+    return Declaration<Stow>(
+               "stow",
+               "Returns the arm to its search pose (the joints at the start): back along the last "
+               "dock path when given and the arm is on it, otherwise straight up first")
+        .param("speed_rad_s", &StowOptions::speed_rad_s, "joint speed", above(0))
+        .param("raise_m", &StowOptions::raise_m, "first move the end dock up this much",
+               at_least(0))
+        .input<DockPath>(
+            "path",
+            "the last dock path (e.g. \"{path}\"): when the arm is on it, back out along it "
+            "the way it came, then home (the first attempt has none yet)")
+        .optional()
+        .param("balance_wheel", &StowOptions::balance_wheel, kBalanceWheelDoc)
+        .returns({codes::kArmStalled});
   }
 
-  Stow(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
-      : ArmAction(a, ctx, o.balance_wheel), o_(o) {
+  Stow(exec::NodeArgs& a, SkillContext& ctx, const Options& o) : ArmNode(a, ctx, o) {
     if (a.has("path")) path_ = a.input<DockPath>("path");
   }
 
  private:
-  Status on_start() override {
-    reset_tick();
-    begin_tick();
+  Status start() override {
     world::Robot& robot = ctx_.robot();
     const Eigen::VectorXd& home = ctx_.start_joints();
     const Eigen::VectorXd q = robot.joint_positions();
@@ -85,8 +77,7 @@ class Stow final : public ArmAction {
                     robot.now());
     return on_running();
   }
-  Status on_running() override {
-    begin_tick();
+  Status running() override {
     return follow([] { return "the arm could not return to its search pose"; });
   }
   void on_halted() override { follower_.hold(ctx_.robot()); }
@@ -145,12 +136,11 @@ class Stow final : public ArmAction {
     return true;
   }
 
-  const Options o_;
   exec::Input<DockPath> path_;
 };
 
 }  // namespace
 
-const NodeDeclaration& stow_node() { return Stow::declaration(); }
+const NodeDeclaration& stow_node() { return declaration_of<Stow>(); }
 
 }  // namespace dock6d::skills::nodes

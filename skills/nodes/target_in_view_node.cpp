@@ -23,19 +23,17 @@ class TargetInView final : public exec::ConditionNode {
 
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<TargetInView>& declaration() {
+  static Declaration<TargetInView> declare() {
     using O = Options;
-    static const auto d =
-        Declaration<TargetInView>(
-            "target_in_view", exec::NodeKind::kCondition,
-            "Algorithm 1 lines 16-18: the marker is where the located target says it should be "
-            "(the rig has not drifted); fails with check_failed otherwise")
-            .input<Pose>("target", "the located target dock (arm-base frame)")
-            .param("delta_px", &O::delta_px, "largest drift of the marker in image x", above(0))
-            .param("require_tag", &O::require_tag, "also require the tag to be detected")
-            .param("grace_frames", &O::grace_frames,
-                   "frames in a row that may fail before the condition does", at_least(0));
-    return d;
+    return Declaration<TargetInView>(
+               "target_in_view",
+               "Algorithm 1 lines 16-18: the marker is where the located target says it should be "
+               "(the rig has not drifted); fails with check_failed otherwise")
+        .input<Pose>("target", "the located target dock (arm-base frame)")
+        .param("delta_px", &O::delta_px, "largest drift of the marker in image x", above(0))
+        .param("require_tag", &O::require_tag, "also require the tag to be detected")
+        .param("grace_frames", &O::grace_frames,
+               "frames in a row that may fail before the condition does", at_least(0));
   }
 
   TargetInView(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
@@ -96,6 +94,6 @@ class TargetInView final : public exec::ConditionNode {
 
 }  // namespace
 
-const NodeDeclaration& target_in_view_node() { return TargetInView::declaration(); }
+const NodeDeclaration& target_in_view_node() { return declaration_of<TargetInView>(); }
 
 }  // namespace dock6d::skills::nodes

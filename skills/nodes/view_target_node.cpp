@@ -17,8 +17,14 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
-using world::kinematics::ChainKinematics;
+// What a mission sets (the meanings are in ViewTarget::declare()).
+struct ViewTargetOptions {
+  double distance_m = 0.09;
+  ArmMove move;
+  double clearance_m = 0.04;
+  double max_distance_rad = 3.0;
+  bool balance_wheel = true;
+};
 
 // Moves the arm to where its camera sees the tag from close by and near the
 // dock configuration, for a second, fine `locate`: either a pose looking
@@ -27,56 +33,39 @@ using world::kinematics::ChainKinematics;
 // a waypoint of the planned transit that still sees it, whichever reachable
 // one is nearest the dock configuration in joint space. The sighting is
 // then taken with the arm and the rig much as they will be at the dock.
-class ViewTarget final : public ArmAction {
+class ViewTarget final : public ArmNode<ViewTargetOptions> {
  public:
-  // What a mission sets (the meanings are in declaration()).
-  struct Options {
-    double distance_m = 0.09;
-    ArmMove move;
-    double clearance_m = 0.04;
-    double max_distance_rad = 3.0;
-    bool balance_wheel = true;
-  };
-
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<ViewTarget>& declaration() {
-    using O = Options;
-    static const auto d =
-        Declaration<ViewTarget>(
-            "view_target", exec::NodeKind::kAction,
-            "Moves the arm so its camera looks straight down the target dock's normal at the tag "
-            "from close by, in the planned mating orientation: a locate from there cancels the "
-            "joints' gear play out of the final approach (stays put when no such pose is in reach, "
-            "or all are farther than max_distance_rad from the dock configuration)")
-            .input<Pose>("target", "the located target dock (arm-base frame)")
-            .input<DockPath>("path",
-                             "a path from plan_dock (its dock orientation and pre-dock joints)")
-            .param("distance_m", &O::distance_m, "camera to tag along the target's normal",
-                   above(0.02))
-            .with(arm_move<O>(&O::move, "joint speed (largest joint)"))
-            .param("clearance_m", &O::clearance_m,
-                   "the end dock stays this far out of the target's dock plane near it",
-                   at_least(0))
-            .param("max_distance_rad", &O::max_distance_rad,
-                   "a view pose farther than this (joint-space norm) from the dock configuration "
-                   "is not worth the move: the arm stays where it is",
-                   above(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
-            .returns({codes::kIkUnreachable, codes::kTimeout, codes::kArmStalled});
-    return d;
+  static Declaration<ViewTarget> declare() {
+    return Declaration<ViewTarget>(
+               "view_target",
+               "Moves the arm so its camera looks straight down the target dock's normal at the "
+               "tag "
+               "from close by, in the planned mating orientation: a locate from there cancels the "
+               "joints' gear play out of the final approach (stays put when no such pose is in "
+               "reach, "
+               "or all are farther than max_distance_rad from the dock configuration)")
+        .input<Pose>("target", "the located target dock (arm-base frame)")
+        .input<DockPath>("path", "a path from plan_dock (its dock orientation and pre-dock joints)")
+        .param("distance_m", &ViewTargetOptions::distance_m,
+               "camera to tag along the target's normal", above(0.02))
+        .with(arm_move<ViewTargetOptions>(&ViewTargetOptions::move, "joint speed (largest joint)"))
+        .param("clearance_m", &ViewTargetOptions::clearance_m,
+               "the end dock stays this far out of the target's dock plane near it", at_least(0))
+        .param("max_distance_rad", &ViewTargetOptions::max_distance_rad,
+               "a view pose farther than this (joint-space norm) from the dock configuration "
+               "is not worth the move: the arm stays where it is",
+               above(0))
+        .param("balance_wheel", &ViewTargetOptions::balance_wheel, kBalanceWheelDoc)
+        .returns({codes::kIkUnreachable, codes::kTimeout, codes::kArmStalled});
   }
 
   ViewTarget(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
-      : ArmAction(a, ctx, o.balance_wheel),
-        o_(o),
-        target_(a.input<Pose>("target")),
-        path_(a.input<DockPath>("path")) {}
+      : ArmNode(a, ctx, o), target_(a.input<Pose>("target")), path_(a.input<DockPath>("path")) {}
 
  private:
-  Status on_start() override {
-    reset_tick();
-    begin_tick();
+  Status start() override {
     world::Robot& robot = ctx_.robot();
     const DockPath& p = path_.get();
     const world::model::Chain& chain = robot.chain();
@@ -166,8 +155,7 @@ class ViewTarget final : public ArmAction {
     context().log("info", *this, why + ": staying");
     return Status::kSuccess;
   }
-  Status on_running() override {
-    begin_tick();
+  Status running() override {
     const Status s = follow([this] {
       return fmt::format("no progress to the view pose ({:.3f} rad off)", follower_.error_rad());
     });
@@ -178,13 +166,12 @@ class ViewTarget final : public ArmAction {
   }
   void on_halted() override { follower_.hold(ctx_.robot()); }
 
-  const Options o_;
   exec::Input<Pose> target_;
   exec::Input<DockPath> path_;
 };
 
 }  // namespace
 
-const NodeDeclaration& view_target_node() { return ViewTarget::declaration(); }
+const NodeDeclaration& view_target_node() { return declaration_of<ViewTarget>(); }
 
 }  // namespace dock6d::skills::nodes
