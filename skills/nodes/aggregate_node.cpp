@@ -18,12 +18,11 @@ namespace dock6d::skills::nodes {
 namespace {
 
 // What a mission sets (the meanings are in Aggregate::declare()).
-struct AggregateOptions {
+struct AggregateOptions : ArmOptions {
   std::vector<double> reach_position_m = {0.0, 0.2, -0.37};
   std::vector<double> reach_rpy_deg = {180, 0, 0};
   double speed_rad_s = 0.3;
   bool move = true;
-  bool balance_wheel = true;
 };
 
 class Aggregate final : public ArmNode<AggregateOptions> {

@@ -14,17 +14,22 @@
 namespace dock6d::skills::nodes {
 namespace {
 
+// The capture search after a miss (search_m, search_step_m, search_lift_m
+// and search_speed_rad_s).
+struct CaptureSearchOptions {
+  double reach_m = 0.0;  // 0: no search
+  double step_m = 0.004;
+  double lift_m = 0.003;
+  double speed_rad_s = 0.25;
+};
+
 // What a mission sets (the meanings are in Dock::declare()).
-struct DockOptions {
+struct DockOptions : ArmOptions {
   double speed_rad_s = 0.12;
   double latch_timeout_s = 1.5;
   double timeout_s = 40;
-  double search_m = 0.0;
-  double search_step_m = 0.004;
-  double search_lift_m = 0.003;
-  double search_speed_rad_s = 0.25;
+  CaptureSearchOptions search;
   double probe_m = 0.006;
-  bool balance_wheel = true;
 };
 
 class Dock final : public ArmNode<DockOptions> {
@@ -43,16 +48,17 @@ class Dock final : public ArmNode<DockOptions> {
         .param("latch_timeout_s", &DockOptions::latch_timeout_s, "wait this long for the latch",
                above(0))
         .param("timeout_s", &DockOptions::timeout_s, "fail with timeout after this long", above(0))
-        .param("search_m", &DockOptions::search_m,
+        .param("search_m", member(&DockOptions::search, &CaptureSearchOptions::reach_m),
                "after a miss (in contact, or in the air), peck for the capture envelope this "
                "far either way across the bar (the mating pose shifted along arm-base y), "
                "where the rig carries the target (0: off)",
                at_least(0))
-        .param("search_step_m", &DockOptions::search_step_m, "peck spacing (the envelope is 4 mm)",
-               above(0))
-        .param("search_lift_m", &DockOptions::search_lift_m,
+        .param("search_step_m", member(&DockOptions::search, &CaptureSearchOptions::step_m),
+               "peck spacing (the envelope is 4 mm)", above(0))
+        .param("search_lift_m", member(&DockOptions::search, &CaptureSearchOptions::lift_m),
                "lift this far off the face between pecks", above(0))
-        .param("search_speed_rad_s", &DockOptions::search_speed_rad_s,
+        .param("search_speed_rad_s",
+               member(&DockOptions::search, &CaptureSearchOptions::speed_rad_s),
                "joint speed while searching", above(0))
         .param("probe_m", &DockOptions::probe_m,
                "no contact at the end of the approach: on down the axis this much further "
@@ -119,7 +125,8 @@ class Dock final : public ArmNode<DockOptions> {
           // A miss in contact (the docks met beside each other) or in the
           // air (on a tilted dock the shift across the bar is also a shift
           // along its axis: the end dock stops short of the face).
-          if (o_.search_m > 0 && !searched_ && start_search(touched_ ? why : why + " (no contact)"))
+          if (o_.search.reach_m > 0 && !searched_ &&
+              start_search(touched_ ? why : why + " (no contact)"))
             break;
           return miss(why);
         }
@@ -150,7 +157,7 @@ class Dock final : public ArmNode<DockOptions> {
         if (s == Move::kArrived || s == Move::kStalled) {
           if (++peck_ >= pecks_)
             return miss(fmt::format("{}; no capture in {} pecks over +-{:.0f} mm across the bar",
-                                    first_miss_, pecks_, o_.search_m * 1000));
+                                    first_miss_, pecks_, o_.search.reach_m * 1000));
           start_peck(now);
         }
         break;
@@ -188,7 +195,7 @@ class Dock final : public ArmNode<DockOptions> {
                                     1.5 * M_PI / 180, 0.3, &why_not) ||
         waypoints.empty())
       return false;
-    follower_.start(std::move(waypoints), approach_move(o_.search_speed_rad_s * 0.5, 2.0), now);
+    follower_.start(std::move(waypoints), approach_move(o_.search.speed_rad_s * 0.5, 2.0), now);
     phase_ = Phase::kProbe;
     context().log(
         "info", *this,
@@ -226,9 +233,9 @@ class Dock final : public ArmNode<DockOptions> {
     // either way along it first.
     std::vector<Eigen::Vector3d> moves;
     const Eigen::Vector3d along = n.cross(across).normalized();
-    moves.push_back(along * (o_.search_step_m / 2));
-    moves.push_back(-along * (o_.search_step_m / 2));
-    for (double d = o_.search_step_m; d <= o_.search_m + 1e-9; d += o_.search_step_m) {
+    moves.push_back(along * (o_.search.step_m / 2));
+    moves.push_back(-along * (o_.search.step_m / 2));
+    for (double d = o_.search.step_m; d <= o_.search.reach_m + 1e-9; d += o_.search.step_m) {
       moves.push_back(across * d);
       moves.push_back(-across * d);
     }
@@ -246,7 +253,7 @@ class Dock final : public ArmNode<DockOptions> {
       return ok;
     };
     Pose up = down0;
-    up.translation() += n * o_.search_lift_m;
+    up.translation() += n * o_.search.lift_m;
     if (!go(up, 0.002)) return false;
     std::string pecks_at;  // mm across (and along, for the first two)
     for (const Eigen::Vector3d& d : moves) {
@@ -287,7 +294,7 @@ class Dock final : public ArmNode<DockOptions> {
     phase_ = Phase::kSearch;
     context().log("info", *this,
                   fmt::format("{}: searching across the bar ({} pecks, {:.0f} mm apart: {} mm)",
-                              why, pecks_, o_.search_step_m * 1000, pecks_at));
+                              why, pecks_, o_.search.step_m * 1000, pecks_at));
     return true;
   }
   // Peck peck_: from where the last one ended (or the lift) over to above
@@ -297,13 +304,13 @@ class Dock final : public ArmNode<DockOptions> {
     follower_.start(std::vector<Eigen::VectorXd>(
                         search_waypoints_.begin() + static_cast<std::ptrdiff_t>(pk.begin),
                         search_waypoints_.begin() + static_cast<std::ptrdiff_t>(pk.end)),
-                    approach_move(o_.search_speed_rad_s, 3.0), now);
+                    approach_move(o_.search.speed_rad_s, 3.0), now);
     backing_off_ = false;
   }
   // Ends peck peck_ early: straight back up to above it, then the next peck.
   void back_off(double now) {
     const std::size_t above = pecks_list_[static_cast<std::size_t>(peck_)].descent - 1;
-    follower_.start({search_waypoints_[above]}, approach_move(o_.search_speed_rad_s, 3.0), now);
+    follower_.start({search_waypoints_[above]}, approach_move(o_.search.speed_rad_s, 3.0), now);
     backing_off_ = true;
   }
   Status miss(const std::string& why) {

@@ -11,9 +11,8 @@ namespace dock6d::skills::nodes {
 namespace {
 
 // What a mission sets (the meanings are in Execute::declare()).
-struct ExecuteOptions {
+struct ExecuteOptions : ArmOptions {
   ArmMove move;
-  bool balance_wheel = true;
 };
 
 class Execute final : public ArmNode<ExecuteOptions> {

@@ -14,11 +14,10 @@ namespace dock6d::skills::nodes {
 namespace {
 
 // What a mission sets (the meanings are in Lift::declare()).
-struct LiftOptions {
+struct LiftOptions : ArmOptions {
   double height_m = 0.05;
   double speed_rad_s = 0.3;
   double hold_s = 2.0;
-  bool balance_wheel = true;
 };
 
 class Lift final : public ArmNode<LiftOptions> {

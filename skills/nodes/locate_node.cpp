@@ -19,7 +19,7 @@ namespace dock6d::skills::nodes {
 namespace {
 
 // What a mission sets (the meanings are in Locate::declare()).
-struct LocateOptions {
+struct LocateOptions : ArmOptions {
   int samples = 6;
   double settle_s = 0.3;
   double timeout_s = 8;
@@ -28,7 +28,6 @@ struct LocateOptions {
   double step_back_m = 0.04;
   int max_steps = 3;
   double step_speed_rad_s = 0.2;
-  bool balance_wheel = true;
 };
 
 // When the marker is in view but no tag is seen for reframe_after_s (the

@@ -36,7 +36,7 @@ struct BoardSighting {
 class RecordCalibrationViews final : public ArmAction {
  public:
   // What a mission sets (the meanings are in declaration()).
-  struct Options {
+  struct Options : ArmOptions {
     int views = 20;
     int seed = 1;
     double tag_size_m = 0.04;
@@ -55,7 +55,6 @@ class RecordCalibrationViews final : public ArmAction {
     double average_s = 1.5;
     double speed_rad_s = 0.3;
     double stall_s = 4.0;
-    bool balance_wheel = true;
   };
 
   static Declaration<RecordCalibrationViews> declare() {

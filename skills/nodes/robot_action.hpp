@@ -79,8 +79,14 @@ class ArmAction : public RobotAction {
   KinematicsCache kin_;
 };
 
-// An ArmAction whose mission parameters are O (node_declaration.hpp; O has
-// balance_wheel), each tick of which starts by polling the camera
+// What every node that moves the arm takes (the Options of those nodes
+// derive from it).
+struct ArmOptions {
+  bool balance_wheel = true;  // kBalanceWheelDoc
+};
+
+// An ArmAction whose mission parameters are O (node_declaration.hpp; an
+// ArmOptions), each tick of which starts by polling the camera
 // (begin_tick): the first runs start(), the later ones running().
 template <class O>
 class ArmNode : public ArmAction {

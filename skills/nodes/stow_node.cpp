@@ -15,10 +15,9 @@ namespace dock6d::skills::nodes {
 namespace {
 
 // What a mission sets (the meanings are in Stow::declare()).
-struct StowOptions {
+struct StowOptions : ArmOptions {
   double speed_rad_s = 0.6;
   double raise_m = 0.05;
-  bool balance_wheel = true;
 };
 
 class Stow final : public ArmNode<StowOptions> {

@@ -18,12 +18,11 @@ namespace dock6d::skills::nodes {
 namespace {
 
 // What a mission sets (the meanings are in ViewTarget::declare()).
-struct ViewTargetOptions {
+struct ViewTargetOptions : ArmOptions {
   double distance_m = 0.09;
   ArmMove move;
   double clearance_m = 0.04;
   double max_distance_rad = 3.0;
-  bool balance_wheel = true;
 };
 
 // Moves the arm to where its camera sees the tag from close by and near the
