@@ -8,13 +8,14 @@
 #include <set>
 #include <stdexcept>
 
+#include "executive/enum_names.hpp"
+
 namespace dock6d::exec {
 
 std::string_view to_string(NodeKind kind) {
   constexpr std::string_view kNames[] = {"action", "condition", "control", "decorator"};
   static_assert(std::size(kNames) == static_cast<std::size_t>(NodeKind::kDecorator) + 1);
-  const auto i = static_cast<std::size_t>(kind);
-  return i < std::size(kNames) ? kNames[i] : "?";
+  return enum_name(kind, kNames);
 }
 
 NodeType::NodeType(std::string name, NodeKind kind, std::string meaning)

@@ -4,13 +4,14 @@
 #include <cstddef>
 #include <iterator>
 
+#include "executive/enum_names.hpp"
+
 namespace dock6d::exec {
 
 std::string_view to_string(Status status) {
   constexpr std::string_view kNames[] = {"IDLE", "RUNNING", "SUCCESS", "FAILURE"};
   static_assert(std::size(kNames) == static_cast<std::size_t>(Status::kFailure) + 1);
-  const auto i = static_cast<std::size_t>(status);
-  return i < std::size(kNames) ? kNames[i] : "?";
+  return enum_name(status, kNames);
 }
 
 const std::vector<GeneralFailureCode>& general_failure_codes() {
