@@ -14,66 +14,66 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
-using world::kinematics::ChainKinematics;
+// The capture search after a miss (search_m, search_step_m, search_lift_m
+// and search_speed_rad_s).
+struct CaptureSearchOptions {
+  double reach_m = 0.0;  // 0: no search
+  double step_m = 0.004;
+  double lift_m = 0.003;
+  double speed_rad_s = 0.25;
+};
 
-class Dock final : public ArmAction {
+// What a mission sets (the meanings are in Dock::declare()).
+struct DockOptions : ArmOptions {
+  double speed_rad_s = 0.12;
+  double latch_timeout_s = 1.5;
+  double timeout_s = 40;
+  CaptureSearchOptions search;
+  double probe_m = 0.006;
+};
+
+class Dock final : public ArmNode<DockOptions> {
  public:
-  // What a mission sets (the meanings are in declaration()).
-  struct Options {
-    double speed_rad_s = 0.12;
-    double latch_timeout_s = 1.5;
-    double timeout_s = 40;
-    double search_m = 0.0;
-    double search_step_m = 0.004;
-    double search_lift_m = 0.003;
-    double search_speed_rad_s = 0.25;
-    double probe_m = 0.006;
-    bool balance_wheel = true;
-  };
-
   // The node type: its parameters, with Options{} as their defaults, their
   // ranges and meanings.
-  static const Declaration<Dock>& declaration() {
-    using O = Options;
-    static const auto d =
-        Declaration<Dock>("dock", exec::NodeKind::kAction,
-                          "Final approach along the dock axis (on down it up to probe_m when it "
-                          "ends without a touch), latch where the docks meet, verify; after a miss "
-                          "a capture search (search_m); fails with dock_miss (and backs out to the "
-                          "pre-dock pose) when the latch does not hold")
-            .input<DockPath>("path", "the path from plan_dock")
-            .param("speed_rad_s", &O::speed_rad_s, "joint speed on the approach", above(0))
-            .param("latch_timeout_s", &O::latch_timeout_s, "wait this long for the latch", above(0))
-            .param("timeout_s", &O::timeout_s, "fail with timeout after this long", above(0))
-            .param("search_m", &O::search_m,
-                   "after a miss (in contact, or in the air), peck for the capture envelope this "
-                   "far either way across the bar (the mating pose shifted along arm-base y), "
-                   "where the rig carries the target (0: off)",
-                   at_least(0))
-            .param("search_step_m", &O::search_step_m, "peck spacing (the envelope is 4 mm)",
-                   above(0))
-            .param("search_lift_m", &O::search_lift_m, "lift this far off the face between pecks",
-                   above(0))
-            .param("search_speed_rad_s", &O::search_speed_rad_s, "joint speed while searching",
-                   above(0))
-            .param("probe_m", &O::probe_m,
-                   "no contact at the end of the approach: on down the axis this much further "
-                   "until the docks touch (the pecks of the search go as deep); 0: no further",
-                   at_least(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
-            .returns({codes::kDockMiss, codes::kTimeout});
-    return d;
+  static Declaration<Dock> declare() {
+    return Declaration<Dock>(
+               "dock",
+               "Final approach along the dock axis (on down it up to probe_m when it "
+               "ends without a touch), latch where the docks meet, verify; after a miss "
+               "a capture search (search_m); fails with dock_miss (and backs out to the "
+               "pre-dock pose) when the latch does not hold")
+        .input<DockPath>("path", "the path from plan_dock")
+        .param("speed_rad_s", &DockOptions::speed_rad_s, "joint speed on the approach", above(0))
+        .param("latch_timeout_s", &DockOptions::latch_timeout_s, "wait this long for the latch",
+               above(0))
+        .param("timeout_s", &DockOptions::timeout_s, "fail with timeout after this long", above(0))
+        .param("search_m", member(&DockOptions::search, &CaptureSearchOptions::reach_m),
+               "after a miss (in contact, or in the air), peck for the capture envelope this "
+               "far either way across the bar (the mating pose shifted along arm-base y), "
+               "where the rig carries the target (0: off)",
+               at_least(0))
+        .param("search_step_m", member(&DockOptions::search, &CaptureSearchOptions::step_m),
+               "peck spacing (the envelope is 4 mm)", above(0))
+        .param("search_lift_m", member(&DockOptions::search, &CaptureSearchOptions::lift_m),
+               "lift this far off the face between pecks", above(0))
+        .param("search_speed_rad_s",
+               member(&DockOptions::search, &CaptureSearchOptions::speed_rad_s),
+               "joint speed while searching", above(0))
+        .param("probe_m", &DockOptions::probe_m,
+               "no contact at the end of the approach: on down the axis this much further "
+               "until the docks touch (the pecks of the search go as deep); 0: no further",
+               at_least(0))
+        .param("balance_wheel", &DockOptions::balance_wheel, kBalanceWheelDoc)
+        .returns({codes::kDockMiss, codes::kTimeout});
   }
 
   Dock(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
-      : ArmAction(a, ctx, o.balance_wheel), o_(o), path_(a.input<DockPath>("path")) {}
+      : ArmNode(a, ctx, o), path_(a.input<DockPath>("path")) {}
 
  private:
   enum class Phase { kApproach, kProbe, kLatch, kSearch };
-  Status on_start() override {
-    reset_tick();
-    begin_tick();
+  Status start() override {
     const DockPath& p = path_.get();
     if (p.dof != ctx_.robot().chain().dof() || p.approach.empty())
       return fail(codes::kDockMiss, "the path does not fit the arm");
@@ -84,8 +84,7 @@ class Dock final : public ArmAction {
     touched_ = false;
     return on_running();
   }
-  Status on_running() override {
-    begin_tick();
+  Status running() override {
     world::Robot& robot = ctx_.robot();
     const double now = robot.now();
     if (elapsed() > o_.timeout_s) return fail(codes::kTimeout, "docking took too long");
@@ -126,7 +125,8 @@ class Dock final : public ArmAction {
           // A miss in contact (the docks met beside each other) or in the
           // air (on a tilted dock the shift across the bar is also a shift
           // along its axis: the end dock stops short of the face).
-          if (o_.search_m > 0 && !searched_ && start_search(touched_ ? why : why + " (no contact)"))
+          if (o_.search.reach_m > 0 && !searched_ &&
+              start_search(touched_ ? why : why + " (no contact)"))
             break;
           return miss(why);
         }
@@ -157,7 +157,7 @@ class Dock final : public ArmAction {
         if (s == Move::kArrived || s == Move::kStalled) {
           if (++peck_ >= pecks_)
             return miss(fmt::format("{}; no capture in {} pecks over +-{:.0f} mm across the bar",
-                                    first_miss_, pecks_, o_.search_m * 1000));
+                                    first_miss_, pecks_, o_.search.reach_m * 1000));
           start_peck(now);
         }
         break;
@@ -195,7 +195,7 @@ class Dock final : public ArmAction {
                                     1.5 * M_PI / 180, 0.3, &why_not) ||
         waypoints.empty())
       return false;
-    follower_.start(std::move(waypoints), approach_move(o_.search_speed_rad_s * 0.5, 2.0), now);
+    follower_.start(std::move(waypoints), approach_move(o_.search.speed_rad_s * 0.5, 2.0), now);
     phase_ = Phase::kProbe;
     context().log(
         "info", *this,
@@ -233,9 +233,9 @@ class Dock final : public ArmAction {
     // either way along it first.
     std::vector<Eigen::Vector3d> moves;
     const Eigen::Vector3d along = n.cross(across).normalized();
-    moves.push_back(along * (o_.search_step_m / 2));
-    moves.push_back(-along * (o_.search_step_m / 2));
-    for (double d = o_.search_step_m; d <= o_.search_m + 1e-9; d += o_.search_step_m) {
+    moves.push_back(along * (o_.search.step_m / 2));
+    moves.push_back(-along * (o_.search.step_m / 2));
+    for (double d = o_.search.step_m; d <= o_.search.reach_m + 1e-9; d += o_.search.step_m) {
       moves.push_back(across * d);
       moves.push_back(-across * d);
     }
@@ -253,7 +253,7 @@ class Dock final : public ArmAction {
       return ok;
     };
     Pose up = down0;
-    up.translation() += n * o_.search_lift_m;
+    up.translation() += n * o_.search.lift_m;
     if (!go(up, 0.002)) return false;
     std::string pecks_at;  // mm across (and along, for the first two)
     for (const Eigen::Vector3d& d : moves) {
@@ -294,7 +294,7 @@ class Dock final : public ArmAction {
     phase_ = Phase::kSearch;
     context().log("info", *this,
                   fmt::format("{}: searching across the bar ({} pecks, {:.0f} mm apart: {} mm)",
-                              why, pecks_, o_.search_step_m * 1000, pecks_at));
+                              why, pecks_, o_.search.step_m * 1000, pecks_at));
     return true;
   }
   // Peck peck_: from where the last one ended (or the lift) over to above
@@ -304,13 +304,13 @@ class Dock final : public ArmAction {
     follower_.start(std::vector<Eigen::VectorXd>(
                         search_waypoints_.begin() + static_cast<std::ptrdiff_t>(pk.begin),
                         search_waypoints_.begin() + static_cast<std::ptrdiff_t>(pk.end)),
-                    approach_move(o_.search_speed_rad_s, 3.0), now);
+                    approach_move(o_.search.speed_rad_s, 3.0), now);
     backing_off_ = false;
   }
   // Ends peck peck_ early: straight back up to above it, then the next peck.
   void back_off(double now) {
     const std::size_t above = pecks_list_[static_cast<std::size_t>(peck_)].descent - 1;
-    follower_.start({search_waypoints_[above]}, approach_move(o_.search_speed_rad_s, 3.0), now);
+    follower_.start({search_waypoints_[above]}, approach_move(o_.search.speed_rad_s, 3.0), now);
     backing_off_ = true;
   }
   Status miss(const std::string& why) {
@@ -331,7 +331,6 @@ class Dock final : public ArmAction {
             .stall_s = stall_s};
   }
 
-  const Options o_;
   exec::Input<DockPath> path_;
   double latch_start_s_ = 0;
   Phase phase_ = Phase::kApproach;
@@ -349,6 +348,6 @@ class Dock final : public ArmAction {
 };
 }  // namespace
 
-const NodeDeclaration& dock_node() { return Dock::declaration(); }
+const NodeDeclaration& dock_node() { return declaration_of<Dock>(); }
 
 }  // namespace dock6d::skills::nodes
