@@ -67,6 +67,7 @@ skills::TargetModuleInfo target_info(const world::sim::TargetModuleOptions& t) {
   info.tag_size_m = t.tag_size_m;
   info.dock_in_tag = world::sim::tag_in_target_dock(t).inverse();
   info.marker_in_dock = world::sim::marker_in_target_dock(t).translation();
+  info.marker_size_m = t.marker_size_m;
   return info;
 }
 

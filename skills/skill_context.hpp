@@ -29,8 +29,9 @@ struct TargetModuleInfo {
   double tag_size_m = 0.04;
   // The target's upward dock frame in its tag frame (AprilTag's frame).
   Eigen::Isometry3d dock_in_tag = Eigen::Isometry3d::Identity();
-  // The marker square's centre in the target's dock frame.
+  // The marker square's centre in the target's dock frame, and its edge.
   Eigen::Vector3d marker_in_dock = Eigen::Vector3d::Zero();
+  double marker_size_m = 0.024;
 };
 
 // The camera pipeline: polls the robot's camera once per tick time, tracks

@@ -23,7 +23,8 @@
 //   hold_arm        keeps the arm where it is (RUNNING until halted or hold_s)
 //
 // Typed failure codes (missions recover by cause): target_lost, not_centred,
-// ik_unreachable, dock_miss, lift_failed, timeout (and aggregate_failed).
+// ik_unreachable, dock_miss, lift_failed, timeout (and aggregate_failed,
+// no_clear_view).
 #pragma once
 
 #include "executive/registry.hpp"
@@ -42,6 +43,7 @@ inline constexpr const char* kAggregateFailed = "aggregate_failed";
 inline constexpr const char* kArmStalled = "arm_stalled";
 inline constexpr const char* kMarkerNotFound = "marker_not_found";
 inline constexpr const char* kModuleDead = "module_dead";
+inline constexpr const char* kNoClearView = "no_clear_view";
 }  // namespace codes
 
 // `context` must outlive every tree built from the registry.
