@@ -238,9 +238,11 @@ TEST(SelfOcclusionRendered, AgreesWithTheRendererWhereTheArmHidesTheTag) {
 }
 
 TEST(SelfOcclusionRendered, AgreesWithTheRendererWhereNothingHidesTheTag) {
-  // The first pitch joint lifted: the camera looks at the target from
-  // higher up, the end module out of the line of sight.
-  const auto world = near_world_at_locate({1.25, 0, -1.39212, -1.39212, 0, 1.39697});
+  // The view locate moves to there (skills/locate/view_choice.hpp: aimed at
+  // the marker; the joints its IK gave): the end module out of the line of
+  // sight.
+  const auto world =
+      near_world_at_locate({1.39055, -0.04226, -1.36293, -1.57080, -0.35696, 1.55514});
   const RenderCheck r = check_against_renderer(*world);
   EXPECT_GT(r.points, 200);
   EXPECT_EQ(r.rendered, 0);

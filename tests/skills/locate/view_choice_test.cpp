@@ -50,10 +50,11 @@ TEST(ViewChoice, MarkerPointFromItsBlobArea) {
   const Eigen::Vector3d marker(0.33, 0.11, 0.0);  // on the table, z up
   constexpr double kSize = 0.024;
   // The square's image: its corners projected, its area by the shoelace.
-  std::vector<cv::Point2d> corners;
+  std::vector<cv::Point2f> corners;
   for (const auto& [dx, dy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
     const Eigen::Vector3d p = camera.inverse() * (marker + Eigen::Vector3d(dx, dy, 0) * kSize / 2);
-    corners.emplace_back(k.fx * p.x() / p.z() + k.cx, k.fy * p.y() / p.z() + k.cy);
+    corners.emplace_back(static_cast<float>(k.fx * p.x() / p.z() + k.cx),
+                         static_cast<float>(k.fy * p.y() / p.z() + k.cy));
   }
   const double area = cv::contourArea(corners);
   const Eigen::Vector3d c = camera.inverse() * marker;
