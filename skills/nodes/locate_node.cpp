@@ -107,10 +107,16 @@ class Locate final : public ArmAction {
     look_start_s_ = ctx_.robot().now();
     moving_ = false;
     // A retry that starts where a failed look was made moves on at once.
-    const Pose camera = camera_now();
-    at_failed_view_ = std::any_of(failed_views_.begin(), failed_views_.end(), [&](const Pose& f) {
-      return locate::same_view(camera, f, view_options());
-    });
+    // (The joints are read only then: on a noisy robot every reading draws
+    // from the encoders' noise stream, and a run without a failed look
+    // stays the run it was.)
+    at_failed_view_ = false;
+    if (!failed_views_.empty()) {
+      const Pose camera = camera_now();
+      at_failed_view_ = std::any_of(failed_views_.begin(), failed_views_.end(), [&](const Pose& f) {
+        return locate::same_view(camera, f, view_options());
+      });
+    }
     return Status::kRunning;
   }
   void on_halted() override {
