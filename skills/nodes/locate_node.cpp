@@ -240,7 +240,7 @@ class Locate final : public ArmAction {
     // The marker is there, the tag is not (wholly) seen, or this is the view
     // a failed attempt looked from: move to another view.
     const bool unseen = o_.reframe_after_s > 0 && looking_s > o_.reframe_after_s;
-    const bool retry_here = at_failed_view_ && looking_s >= o_.settle_s;
+    const bool retry_here = o_.reframe_after_s > 0 && at_failed_view_ && looking_s >= o_.settle_s;
     if (sightings_.empty() && (unseen || retry_here) && steps_ < o_.max_steps && p.blob().seen) {
       remember_failed_view();
       at_failed_view_ = false;
