@@ -96,7 +96,11 @@ TEST(EmulatedBus, DelayedFramesArriveLate) {
   ASSERT_TRUE(c->start(&why)) << why;
   c->poll_until(rig.now() + 0.6);
   EXPECT_GT(c->stats().heartbeat_replies, 0u);
-  EXPECT_GT(c->stats().last_round_trip_s, 0.075);
+  // The emulator delays a frame by the world's clock, the host times it by
+  // the wall clock: on a loaded machine the world lags and then catches up,
+  // and a round trip measured 0.069 s for the 0.08 s delay. An undelayed
+  // round trip on loopback is about a millisecond.
+  EXPECT_GT(c->stats().last_round_trip_s, 0.04);
   EXPECT_LT(c->stats().last_round_trip_s, 0.2);
 }
 
