@@ -102,13 +102,16 @@ std::string quote(const std::string& s) {
   return fmt::format("'{}'", q);
 }
 
-// What a YAML node is, for "got ..." in messages.
+// What a YAML node is, for "got ..." in messages (a scalar: quoted).
 std::string describe(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "nothing";
   if (n.IsScalar()) return quote(n.Scalar());
   if (n.IsSequence()) return "a list";
   return "a mapping";
 }
+
+// A scalar's text; "" for any other node (a mapping key that is a list, say).
+std::string scalar_text(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : ""; }
 
 // "an int", "a double".
 std::string a_(std::string_view type) {
@@ -240,7 +243,7 @@ class Loader {
     std::set<std::string> seen;
     for (auto it = doc.begin(); it != doc.end(); ++it) {
       const YAML::Node k = it->first, v = it->second;
-      const std::string key = k.IsScalar() ? k.Scalar() : "";
+      const std::string key = scalar_text(k);
       const YAML::Mark km = mark(k, mark(doc, top));
       if (!seen.insert(key).second) {
         error(s, km, fmt::format("duplicate key {} (expected each key once)", quote(key)));
@@ -331,7 +334,7 @@ class Loader {
     std::vector<std::string> names;
     for (const auto& l : registry_.safety_limits()) names.push_back(l.name);
     for (auto it = v.begin(); it != v.end(); ++it) {
-      const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
+      const std::string name = scalar_text(it->first);
       const YAML::Mark nm = mark(it->first, v.Mark());
       if (!names.empty() && std::find(names.begin(), names.end(), name) == names.end()) {
         error(s, nm,
@@ -359,11 +362,11 @@ class Loader {
     }
     for (auto it = bb.begin(); it != bb.end(); ++it) {
       const YAML::Node k = it->first, v = it->second;
-      const std::string key = k.IsScalar() ? k.Scalar() : "";
+      const std::string key = scalar_text(k);
       if (!is_name(key)) {
         error(s, mark(k, bb.Mark()),
               fmt::format("blackboard name {} is not a name (expected letters, digits, _ . -)",
-                          k.IsScalar() ? quote(key) : describe(k)));
+                          describe(k)));
         continue;
       }
       std::string expected;
@@ -586,13 +589,12 @@ class Loader {
     const auto kv = y.begin();
     const YAML::Node key = kv->first;
     body = kv->second;
-    const std::string type_name = key.IsScalar() ? key.Scalar() : "";
+    const std::string type_name = scalar_text(key);
     km = mark(key, m);
     const NodeType* type = registry_.find(type_name);
     if (!type) {
       error(s, km,
-            fmt::format("unknown node type {} (expected a registered node type{})",
-                        key.IsScalar() ? quote(type_name) : describe(key),
+            fmt::format("unknown node type {} (expected a registered node type{})", describe(key),
                         suggest(type_name, registry_.names()).empty()
                             ? ", see dock6d nodes"
                             : suggest(type_name, registry_.names())));
@@ -612,7 +614,7 @@ class Loader {
     } else if (body.IsMap()) {
       std::set<std::string> seen;
       for (auto it = body.begin(); it != body.end(); ++it) {
-        const std::string k = it->first.IsScalar() ? it->first.Scalar() : "";
+        const std::string k = scalar_text(it->first);
         if (!seen.insert(k).second) {
           error(s, mark(it->first, parts.mark),
                 fmt::format("duplicate parameter {} for '{}' (expected each "
@@ -652,7 +654,7 @@ class Loader {
     for (const auto& p : type.params()) declared.push_back(p.name);
     for (const char* k : structural_keys(type.child_shape())) declared.push_back(k);
     for (const auto& [k, v] : parts.params) {
-      const std::string pname = k.IsScalar() ? k.Scalar() : "";
+      const std::string pname = scalar_text(k);
       const YAML::Mark pm = mark(k, parts.mark);
       if (pname == "name") {
         if (!v.IsScalar() || !is_name(v.Scalar())) {
@@ -675,8 +677,7 @@ class Loader {
       if (!spec) {
         error(s, pm,
               fmt::format(
-                  "unknown parameter {} for '{}' (expected {}{})",
-                  k.IsScalar() ? quote(pname) : describe(k), type.name(),
+                  "unknown parameter {} for '{}' (expected {}{})", describe(k), type.name(),
                   declared.size() > 1 ? fmt::format("one of: {}", join(declared)) : "only name",
                   suggest(pname, declared)));
         ok = false;
@@ -844,12 +845,12 @@ class Loader {
     }
     bool ok = true;
     for (auto it = v.begin(); it != v.end(); ++it) {
-      const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
+      const std::string name = scalar_text(it->first);
       const YAML::Mark em = mark(it->first, m);
       if (!is_name(name)) {
         error(s, em,
               fmt::format("{} names {}, not a blackboard name (expected letters, digits, _ . -)",
-                          what, it->first.IsScalar() ? quote(name) : describe(it->first)));
+                          what, describe(it->first)));
         ok = false;
         continue;
       }
@@ -931,13 +932,13 @@ class Loader {
     bool ok = true;
     std::set<std::string> seen;
     for (auto it = on.begin(); it != on.end(); ++it) {
-      const std::string code = it->first.IsScalar() ? it->first.Scalar() : "";
+      const std::string code = scalar_text(it->first);
       const YAML::Mark cm = mark(it->first, on.Mark());
       if (!is_snake(code)) {
         error(s, cm,
               fmt::format("recovery key {} is not a failure code (expected a snake_case code "
                           "like target_lost, or failure for any)",
-                          it->first.IsScalar() ? quote(code) : describe(it->first)));
+                          describe(it->first)));
         ok = false;
         continue;
       }
@@ -968,13 +969,13 @@ class Loader {
     std::vector<std::string> names;
     std::vector<std::pair<YAML::Node, YAML::Mark>> targets;  // to check once all names are known
     for (auto it = states.begin(); it != states.end(); ++it) {
-      const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
+      const std::string name = scalar_text(it->first);
       const YAML::Mark sm = mark(it->first, states.Mark());
       if (!is_name(name) || name == "SUCCESS" || name == "FAILURE") {
         error(s, sm,
               fmt::format("state name {} is not allowed (expected a name other than SUCCESS "
                           "and FAILURE)",
-                          it->first.IsScalar() ? quote(name) : describe(it->first)));
+                          describe(it->first)));
         ok = false;
         continue;
       }
@@ -994,7 +995,7 @@ class Loader {
       }
       YAML::Node tree = undefined(), on = undefined();
       for (auto f = st.begin(); f != st.end(); ++f) {
-        const std::string k = f->first.IsScalar() ? f->first.Scalar() : "";
+        const std::string k = scalar_text(f->first);
         if (k == "tree")
           tree = f->second;
         else if (k == "on")
@@ -1017,7 +1018,7 @@ class Loader {
           ok = false;
         } else {
           for (auto t = on.begin(); t != on.end(); ++t) {
-            const std::string outcome = t->first.IsScalar() ? t->first.Scalar() : "";
+            const std::string outcome = scalar_text(t->first);
             if (!is_snake(outcome)) {
               error(
                   s, mark(t->first, on.Mark()),
@@ -1137,12 +1138,12 @@ class Loader {
         ok = false;
       } else {
         for (auto it = remap.begin(); it != remap.end(); ++it) {
-          const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
+          const std::string name = scalar_text(it->first);
           const YAML::Mark rm = mark(it->first, remap.Mark());
           if (!is_name(name)) {
             error(s, rm,
                   fmt::format("remap name {} is not a name (expected letters, digits, _ . -)",
-                              it->first.IsScalar() ? quote(name) : describe(it->first)));
+                              describe(it->first)));
             ok = false;
             continue;
           }

@@ -137,6 +137,12 @@ std::string render_ascii(const Node& root, const TraceStatuses& statuses) {
   return ascii(root, &statuses);
 }
 
+std::optional<Status> status_from_string(std::string_view name) {
+  for (const Status s : {Status::kIdle, Status::kRunning, Status::kSuccess, Status::kFailure})
+    if (to_string(s) == name) return s;
+  return std::nullopt;
+}
+
 TraceStatuses read_trace_statuses(const std::string& path) {
   std::ifstream in(path);
   if (!in)
@@ -161,16 +167,9 @@ TraceStatuses read_trace_statuses(const std::string& path) {
       throw bad("no \"node\" and \"status\" strings");
     TraceStatus st;
     const std::string status = j["status"].get<std::string>();
-    if (status == "SUCCESS")
-      st.status = Status::kSuccess;
-    else if (status == "FAILURE")
-      st.status = Status::kFailure;
-    else if (status == "RUNNING")
-      st.status = Status::kRunning;
-    else if (status == "IDLE")
-      st.status = Status::kIdle;
-    else
-      throw bad("unknown status '" + status + "'");
+    const std::optional<Status> named = status_from_string(status);
+    if (!named) throw bad("unknown status '" + status + "'");
+    st.status = *named;
     st.halted = j.value("halted", false);
     if (j.contains("t") && j["t"].is_number()) st.t_s = j["t"].get<double>();
     if (j.contains("reason") && j["reason"].is_object()) {

@@ -12,8 +12,10 @@
 
 #include <fstream>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "executive/node.hpp"
@@ -82,6 +84,9 @@ using TraceStatuses = std::map<std::string, TraceStatus>;
 // Reads a trace.jsonl. Throws std::runtime_error naming the file and line
 // of a line that is not a trace event.
 TraceStatuses read_trace_statuses(const std::string& path);
+// The status of its name as a trace writes it (to_string: "IDLE",
+// "RUNNING", "SUCCESS", "FAILURE"), or nullopt for any other text.
+std::optional<Status> status_from_string(std::string_view name);
 
 // The tree as indented ASCII, one node a line with its parameters and last status:
 //   sequence                       FAILURE target_lost

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -17,15 +18,11 @@ std::vector<ScriptStep> parse_script(const std::string& text) {
     std::string status;
     if (!(words >> status)) throw std::invalid_argument("empty step in script '" + text + "'");
     ScriptStep step;
-    if (status == "RUNNING")
-      step.status = Status::kRunning;
-    else if (status == "SUCCESS")
-      step.status = Status::kSuccess;
-    else if (status == "FAILURE")
-      step.status = Status::kFailure;
-    else
+    const std::optional<Status> named = status_from_string(status);
+    if (!named || *named == Status::kIdle)
       throw std::invalid_argument("step '" + part +
                                   "': status must be RUNNING, SUCCESS or FAILURE");
+    step.status = *named;
     std::string word;
     if (words >> word) {
       if (word.size() > 1 && word[0] == 'x' && std::isdigit(static_cast<unsigned char>(word[1]))) {
