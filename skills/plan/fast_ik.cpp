@@ -35,13 +35,7 @@ bool FastIkOptions::is_valid(std::string* why) const {
 }
 
 FastIk::FastIk(const kin::ChainKinematics& kin, FastIkOptions options)
-    : kin_(kin),
-      options_(options),
-      fitness_(kin, 1.0, options.orientation_scale_m),
-      n_(kin.dof()),
-      rng_(options.seed) {
-  std::string why;
-  if (!options_.is_valid(&why)) throw std::invalid_argument("FastIk: " + why);
+    : SwarmIkSolver("FastIk", kin, options, 1.0, options.orientation_scale_m), rng_(options.seed) {
   q_.resize(n_);
   q_try_.resize(n_);
   dq_.resize(n_);
@@ -50,7 +44,7 @@ FastIk::FastIk(const kin::ChainKinematics& kin, FastIkOptions options)
   j_.resize(6, n_);
   jf_.resize(6, n_);
   frozen_.resize(n_);
-  sample_stride_ = (options_.global_samples + kSwarmLanes - 1) / kSwarmLanes * kSwarmLanes;
+  sample_stride_ = swarm_stride(options_.global_samples);
   samples_.assign(static_cast<std::size_t>(n_) * sample_stride_, 0.0);
   sample_fitness_.assign(sample_stride_, 0.0);
 }

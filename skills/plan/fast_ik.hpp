@@ -24,8 +24,7 @@
 #include <cstdint>
 #include <random>
 
-#include "skills/plan/ik_solver.hpp"
-#include "skills/plan/swarm_kernels.hpp"
+#include "skills/plan/swarm_ik.hpp"
 
 namespace dock6d::skills::plan {
 
@@ -41,13 +40,12 @@ struct FastIkOptions {
   bool is_valid(std::string* why) const;
 };
 
-class FastIk final : public IkSolver {
+class FastIk final : public SwarmIkSolver<FastIkOptions> {
  public:
+  // Throws std::invalid_argument if the options are not valid.
   FastIk(const world::kinematics::ChainKinematics& kin, FastIkOptions options = {});
   std::string name() const override { return "fast"; }
   IkResult solve(const Pose& target, const Eigen::VectorXd& seed) override;
-  const IkTolerance& tolerance() const override { return options_.tolerance; }
-  const FastIkOptions& options() const { return options_; }
 
  private:
   // One LM descent from q_ (in place). Returns true when the tolerances hold.
@@ -56,10 +54,6 @@ class FastIk final : public IkSolver {
   double residual(const Pose& pose, const Pose& target, Eigen::Matrix<double, 6, 1>& e) const;
   bool within_tolerance(const Eigen::Matrix<double, 6, 1>& e) const;
 
-  const world::kinematics::ChainKinematics& kin_;
-  FastIkOptions options_;
-  BatchFitness fitness_;
-  int n_;
   std::mt19937_64 rng_;
   // Scratch, sized once.
   Eigen::VectorXd q_, q_try_, dq_, lo_, hi_;

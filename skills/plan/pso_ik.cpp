@@ -27,13 +27,8 @@ bool PsoIkOptions::is_valid(std::string* why) const {
 }
 
 PsoIk::PsoIk(const world::kinematics::ChainKinematics& kin, PsoIkOptions options)
-    : kin_(kin),
-      options_(options),
-      fitness_(kin, options.w_position, options.w_orientation),
-      n_(kin.dof()) {
-  std::string why;
-  if (!options_.is_valid(&why)) throw std::invalid_argument("PsoIk: " + why);
-  stride_ = (options_.particles + kSwarmLanes - 1) / kSwarmLanes * kSwarmLanes;
+    : SwarmIkSolver("PsoIk", kin, options, options.w_position, options.w_orientation) {
+  stride_ = swarm_stride(options_.particles);
   const std::size_t size = static_cast<std::size_t>(n_) * stride_;
   x_.assign(size, 0.0);
   v_.assign(size, 0.0);

@@ -33,8 +33,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "skills/plan/ik_solver.hpp"
-#include "skills/plan/swarm_kernels.hpp"
+#include "skills/plan/swarm_ik.hpp"
 
 namespace dock6d::skills::plan {
 
@@ -56,24 +55,18 @@ struct PsoIkOptions {
   bool is_valid(std::string* why) const;
 };
 
-class PsoIk final : public IkSolver {
+class PsoIk final : public SwarmIkSolver<PsoIkOptions> {
  public:
   // Throws std::invalid_argument if the options are not valid.
   PsoIk(const world::kinematics::ChainKinematics& kin, PsoIkOptions options = {});
   std::string name() const override { return "pso"; }
   IkResult solve(const Pose& target, const Eigen::VectorXd& seed) override;
-  const IkTolerance& tolerance() const override { return options_.tolerance; }
-  const PsoIkOptions& options() const { return options_; }
 
   // The raw algorithm: returns C and its fitness; `iterations` receives numIts.
   double run(const Pose& target, const Eigen::VectorXd* seed, Eigen::VectorXd& best,
              int* iterations);
 
  private:
-  const world::kinematics::ChainKinematics& kin_;
-  PsoIkOptions options_;
-  BatchFitness fitness_;
-  int n_;
   int stride_;  // particles rounded up to kSwarmLanes
   std::vector<double> x_, v_, p_, pf_, fx_;
   std::vector<double> lo_, hi_, vmax_, g_;
