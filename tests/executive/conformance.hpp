@@ -15,9 +15,7 @@
 //       TickCase("ResumesAtTheRunningChild", "  sequence: [cond: {}, act: {}]\n",
 //                {{"act", "/sequence/act[1]", "RUNNING, SUCCESS"}}, "SUCCESS",
 //                {"sequence:R cond[0]:S act[1]:R", "sequence:S act[1]:S"})};
-//   class ConformanceSequenceTicks : public TickCases {};
-//   TEST_P(ConformanceSequenceTicks, Ticks) { expect_ticks(GetParam()); }
-//   INSTANTIATE_TEST_SUITE_P(, ConformanceSequenceTicks, ValuesIn(kCases), case_name);
+//   CASE_TABLE(ConformanceSequenceTicks, Ticks, expect_ticks, kCases);  // case_table.hpp
 //
 // One string per tick, nodes in tree order by label: `label:R`, `:S`, `:F`
 // for the status the node returned, `label:halt` for a halt while RUNNING,
@@ -33,6 +31,7 @@
 #include <utility>
 #include <vector>
 
+#include "tests/executive/case_table.hpp"
 #include "tests/executive/exec_test_nodes.hpp"
 
 namespace dock6d::exec::test {
@@ -123,9 +122,6 @@ struct TickCase {
 };
 
 inline void PrintTo(const TickCase& c, std::ostream* os) { *os << c.name; }
-inline std::string case_name(const ::testing::TestParamInfo<TickCase>& info) {
-  return info.param.name;
-}
 
 // Runs one case in a fresh harness and checks everything it names.
 inline void expect_ticks(const TickCase& c) {
@@ -144,7 +140,5 @@ inline void expect_ticks(const TickCase& c) {
   }
   for (const auto& [node, ticks] : c.node_ticks) EXPECT_EQ(h->stats(node).ticks, ticks) << node;
 }
-
-class TickCases : public ::testing::TestWithParam<TickCase> {};
 
 }  // namespace dock6d::exec::test

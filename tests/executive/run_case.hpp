@@ -6,9 +6,7 @@
 //   const RunCase kCases[] = {
 //       RunCase("AllFailingGivesTheLastReason", "  fallback: [act: {}, act: {}]\n",
 //               {{"act", "/fallback/act[1]", "FAILURE second"}}, "FAILURE second")};
-//   class Fallback : public RunCases {};
-//   TEST_P(Fallback, Runs) { expect_run(GetParam()); }
-//   INSTANTIATE_TEST_SUITE_P(, Fallback, ValuesIn(kCases), run_case_name);
+//   CASE_TABLE(Fallback, Runs, expect_run, kCases);  // case_table.hpp
 #pragma once
 
 #include <gtest/gtest.h>
@@ -19,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "tests/executive/case_table.hpp"
 #include "tests/executive/exec_test_nodes.hpp"
 
 namespace dock6d::exec::test {
@@ -52,9 +51,6 @@ struct RunCase {
 };
 
 inline void PrintTo(const RunCase& c, std::ostream* os) { *os << c.name; }
-inline std::string run_case_name(const ::testing::TestParamInfo<RunCase>& info) {
-  return info.param.name;
-}
 
 inline constexpr auto kTicks = &testing::StandInStats::ticks;
 inline constexpr auto kStarts = &testing::StandInStats::starts;
@@ -79,7 +75,5 @@ inline std::unique_ptr<testing::MissionHarness> expect_run(const RunCase& c) {
   }
   return h;
 }
-
-class RunCases : public ::testing::TestWithParam<RunCase> {};
 
 }  // namespace dock6d::exec::test

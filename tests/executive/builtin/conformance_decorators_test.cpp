@@ -65,9 +65,7 @@ const TickCase kCases[] = {
              "SUCCESS", {}, {{"act", 1}}),
 };
 
-class ConformanceDecoratorTicks : public TickCases {};
-TEST_P(ConformanceDecoratorTicks, Ticks) { expect_ticks(GetParam()); }
-INSTANTIATE_TEST_SUITE_P(, ConformanceDecoratorTicks, ::testing::ValuesIn(kCases), case_name);
+CASE_TABLE(ConformanceDecoratorTicks, Ticks, expect_ticks, kCases);
 
 // The guard's message names the entry that stopped the node.
 TEST(ConformancePreconditions, FailureIfSaysWhichEntryStoppedTheNode) {

@@ -41,9 +41,7 @@ const TickCase kCases[] = {
               "retry:S reactive_sequence:S cond[0]:S fallback[1]:S act[1]:S"}),
 };
 
-class ConformanceFallback : public TickCases {};
-TEST_P(ConformanceFallback, Ticks) { expect_ticks(GetParam()); }
-INSTANTIATE_TEST_SUITE_P(, ConformanceFallback, ::testing::ValuesIn(kCases), case_name);
+CASE_TABLE(ConformanceFallback, Ticks, expect_ticks, kCases);
 
 }  // namespace
 }  // namespace dock6d::exec::test

@@ -75,9 +75,7 @@ const TickCase kCases[] = {
               "timeout:F parallel_all:halt act[0]:halt act[2]:halt"}),
 };
 
-class ConformanceParallelTicks : public TickCases {};
-TEST_P(ConformanceParallelTicks, Ticks) { expect_ticks(GetParam()); }
-INSTANTIATE_TEST_SUITE_P(, ConformanceParallelTicks, ::testing::ValuesIn(kCases), case_name);
+CASE_TABLE(ConformanceParallelTicks, Ticks, expect_ticks, kCases);
 
 TEST(ConformanceParallel, AThresholdOutOfRangeSaysWhatToWrite) {
   auto h = make_harness();

@@ -41,9 +41,7 @@ const TickCase kCases[] = {
               "reactive_sequence:S cond[0]:S act[1]:S cond[2]:S set[3]:S"}),
 };
 
-class ConformanceReactiveTicks : public TickCases {};
-TEST_P(ConformanceReactiveTicks, Ticks) { expect_ticks(GetParam()); }
-INSTANTIATE_TEST_SUITE_P(, ConformanceReactiveTicks, ::testing::ValuesIn(kCases), case_name);
+CASE_TABLE(ConformanceReactiveTicks, Ticks, expect_ticks, kCases);
 
 TEST(ConformanceReactive, TwoChildrenThatCanRunAreRefusedAtLoadTime) {
   auto h = make_harness();

@@ -63,9 +63,7 @@ const TickCase kCases[] = {
               "repeat:S sequence_with_memory:S act[0]:S act[1]:S"}),
 };
 
-class ConformanceSequence : public TickCases {};
-TEST_P(ConformanceSequence, Ticks) { expect_ticks(GetParam()); }
-INSTANTIATE_TEST_SUITE_P(, ConformanceSequence, ::testing::ValuesIn(kCases), case_name);
+CASE_TABLE(ConformanceSequence, Ticks, expect_ticks, kCases);
 
 }  // namespace
 }  // namespace dock6d::exec::test

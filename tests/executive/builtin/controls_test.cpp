@@ -92,9 +92,7 @@ const RunCase kCases[] = {
             {{"act", "", "RUNNING"}}, "FAILURE timeout", 0, {{"act", kHalts, 1}}),
 };
 
-class Controls : public RunCases {};
-TEST_P(Controls, Runs) { expect_run(GetParam()); }
-INSTANTIATE_TEST_SUITE_P(, Controls, ::testing::ValuesIn(kCases), run_case_name);
+CASE_TABLE(Controls, Runs, expect_run, kCases);
 
 TEST(Sequence, FailsWithTheChildsReasonAndSkipsTheRest) {
   auto h = make_harness();

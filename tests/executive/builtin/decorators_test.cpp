@@ -79,9 +79,7 @@ const RunCase kCases[] = {
              {"/timeout/recover/dock", kHalts, 0}}),
 };
 
-class Decorators : public RunCases {};
-TEST_P(Decorators, Runs) { expect_run(GetParam()); }
-INSTANTIATE_TEST_SUITE_P(, Decorators, ::testing::ValuesIn(kCases), run_case_name);
+CASE_TABLE(Decorators, Runs, expect_run, kCases);
 
 TEST(Timeout, FailsWithTimeoutAndHaltsTheChildOnce) {
   auto h = make_harness();
