@@ -10,8 +10,11 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <span>
 #include <sstream>
 #include <stdexcept>
+#include <variant>
 
 namespace dock6d::tools {
 namespace {
@@ -97,137 +100,152 @@ std::string provenance_markdown(const std::vector<RunSummary>& runs) {
 
 namespace {
 
-nlohmann::ordered_json summary_to_json(const RunSummary& s) {
+// summary.json as one list of keys and the members they hold, in the file's
+// order: summary_to_json writes it and summary_from_json reads it back.
+template <class S>
+using Member =
+    std::variant<std::string S::*, double S::*, bool S::*, std::uint64_t S::*,
+                 std::optional<std::uint64_t> S::*, std::vector<std::string> S::*,
+                 std::vector<double> S::*, std::vector<std::pair<std::string, double>> S::*,
+                 std::optional<CalibrationError> S::*>;
+template <class S>
+struct Field {
+  const char* key;
+  Member<S> member;
+};
+
+const Field<CalibrationError> kCalibrationErrorFields[] = {
+    {"given", &CalibrationError::given},
+    {"camera_mount_deg", &CalibrationError::camera_mount_deg},
+    {"camera_mount_mm", &CalibrationError::camera_mount_mm},
+    {"joint_offset_max_deg", &CalibrationError::joint_offset_max_deg},
+    {"joint_offset_deg", &CalibrationError::joint_offset_deg},
+    {"connection_max_mm", &CalibrationError::connection_max_mm},
+    {"connection_max_deg", &CalibrationError::connection_max_deg},
+    {"fx_px", &CalibrationError::fx_px},
+    {"fy_px", &CalibrationError::fy_px},
+    {"cx_px", &CalibrationError::cx_px},
+    {"cy_px", &CalibrationError::cy_px},
+    {"k1", &CalibrationError::k1},
+    {"intrinsics_max_px", &CalibrationError::intrinsics_max_px},
+};
+
+const Field<RunSummary> kSummaryFields[] = {
+    {"mission", &RunSummary::mission},
+    {"scenario", &RunSummary::scenario},
+    {"category", &RunSummary::category},
+    {"setting", &RunSummary::setting},
+    {"seed", &RunSummary::seed},
+    {"build_seed", &RunSummary::build_seed},
+    {"status", &RunSummary::status},
+    {"failure_reason", &RunSummary::failure_reason},
+    {"failure_message", &RunSummary::failure_message},
+    {"sim_time_s", &RunSummary::sim_time_s},
+    {"wall_time_s", &RunSummary::wall_time_s},
+    {"docked", &RunSummary::docked},
+    {"lifted", &RunSummary::lifted},
+    {"dock_error_mm", &RunSummary::dock_error_mm},
+    {"dock_error_deg", &RunSummary::dock_error_deg},
+    {"time_to_dock_s", &RunSummary::time_to_dock_s},
+    {"drawn_from", &RunSummary::drawn_from},
+    {"interrupted", &RunSummary::interrupted},
+    {"unsafe", &RunSummary::unsafe},
+    {"unsafe_reasons", &RunSummary::unsafe_reasons},
+    {"mission_file", &RunSummary::mission_file},
+    {"tree_hash", &RunSummary::tree_hash},
+    {"world_file", &RunSummary::world_file},
+    {"scenario_file", &RunSummary::scenario_file},
+    {"noise", &RunSummary::noise},
+    {"noise_terms", &RunSummary::noise_terms},
+    {"faults_file", &RunSummary::faults_file},
+    {"calibration_file", &RunSummary::calibration_file},
+    {"calibration_error", &RunSummary::calibration_error},
+    {"dock6d_version", &RunSummary::dock6d_version},
+    {"git_commit", &RunSummary::git_commit},
+    {"build_type", &RunSummary::build_type},
+    {"video_codec", &RunSummary::video_codec},
+};
+
+template <class S>
+nlohmann::ordered_json fields_to_json(const S& s, std::span<const Field<S>> fields);
+template <class S>
+void fields_from_json(const nlohmann::json& j, std::span<const Field<S>> fields, S* s);
+
+// One value written: optional ones only when set.
+template <class T>
+void put(nlohmann::ordered_json& j, const char* key, const T& v) {
+  j[key] = v;
+}
+void put(nlohmann::ordered_json& j, const char* key, const std::optional<std::uint64_t>& v) {
+  if (v) j[key] = *v;
+}
+void put(nlohmann::ordered_json& j, const char* key,
+         const std::vector<std::pair<std::string, double>>& terms) {
+  nlohmann::ordered_json o = nlohmann::ordered_json::object();
+  for (const auto& [k, v] : terms) o[k] = v;
+  j[key] = o;
+}
+void put(nlohmann::ordered_json& j, const char* key, const std::optional<CalibrationError>& e) {
+  if (e)
+    j[key] = fields_to_json(*e, std::span<const Field<CalibrationError>>(kCalibrationErrorFields));
+}
+
+// One value read: one of the wrong type is skipped (the member keeps its
+// default), as are the wrong-typed elements of an array or object.
+bool holds(const nlohmann::json& v, const std::string*) { return v.is_string(); }
+bool holds(const nlohmann::json& v, const double*) { return v.is_number(); }
+bool holds(const nlohmann::json& v, const bool*) { return v.is_boolean(); }
+bool holds(const nlohmann::json& v, const std::uint64_t*) { return v.is_number_unsigned(); }
+template <class T>
+void take(const nlohmann::json& v, T* out) {
+  if (holds(v, out)) *out = v.get<T>();
+}
+void take(const nlohmann::json& v, std::optional<std::uint64_t>* out) {
+  if (v.is_number_unsigned()) *out = v.get<std::uint64_t>();
+}
+template <class T>
+void take(const nlohmann::json& v, std::vector<T>* out) {
+  if (!v.is_array()) return;
+  for (const auto& e : v)
+    if (holds(e, static_cast<const T*>(nullptr))) out->push_back(e.get<T>());
+}
+void take(const nlohmann::json& v, std::vector<std::pair<std::string, double>>* out) {
+  if (!v.is_object()) return;
+  for (const auto& [k, e] : v.items())
+    if (e.is_number()) out->emplace_back(k, e.get<double>());
+}
+void take(const nlohmann::json& v, std::optional<CalibrationError>* out) {
+  if (!v.is_object()) return;
+  CalibrationError e;
+  fields_from_json(v, std::span<const Field<CalibrationError>>(kCalibrationErrorFields), &e);
+  *out = e;
+}
+
+template <class S>
+nlohmann::ordered_json fields_to_json(const S& s, std::span<const Field<S>> fields) {
   nlohmann::ordered_json j;
-  j["mission"] = s.mission;
-  j["scenario"] = s.scenario;
-  j["category"] = s.category;
-  j["setting"] = s.setting;
-  j["seed"] = s.seed;
-  if (s.build_seed) j["build_seed"] = *s.build_seed;
-  j["status"] = s.status;
-  j["failure_reason"] = s.failure_reason;
-  j["failure_message"] = s.failure_message;
-  j["sim_time_s"] = s.sim_time_s;
-  j["wall_time_s"] = s.wall_time_s;
-  j["docked"] = s.docked;
-  j["lifted"] = s.lifted;
-  j["dock_error_mm"] = s.dock_error_mm;
-  j["dock_error_deg"] = s.dock_error_deg;
-  j["time_to_dock_s"] = s.time_to_dock_s;
-  j["drawn_from"] = s.drawn_from;
-  j["interrupted"] = s.interrupted;
-  j["unsafe"] = s.unsafe;
-  j["unsafe_reasons"] = s.unsafe_reasons;
-  j["mission_file"] = s.mission_file;
-  j["tree_hash"] = s.tree_hash;
-  j["world_file"] = s.world_file;
-  j["scenario_file"] = s.scenario_file;
-  j["noise"] = s.noise;
-  nlohmann::ordered_json terms = nlohmann::ordered_json::object();
-  for (const auto& [k, v] : s.noise_terms) terms[k] = v;
-  j["noise_terms"] = terms;
-  j["faults_file"] = s.faults_file;
-  j["calibration_file"] = s.calibration_file;
-  if (s.calibration_error) {
-    const CalibrationError& e = *s.calibration_error;
-    nlohmann::ordered_json c;
-    c["given"] = e.given;
-    c["camera_mount_deg"] = e.camera_mount_deg;
-    c["camera_mount_mm"] = e.camera_mount_mm;
-    c["joint_offset_max_deg"] = e.joint_offset_max_deg;
-    c["joint_offset_deg"] = e.joint_offset_deg;
-    c["connection_max_mm"] = e.connection_max_mm;
-    c["connection_max_deg"] = e.connection_max_deg;
-    c["fx_px"] = e.fx_px;
-    c["fy_px"] = e.fy_px;
-    c["cx_px"] = e.cx_px;
-    c["cy_px"] = e.cy_px;
-    c["k1"] = e.k1;
-    c["intrinsics_max_px"] = e.intrinsics_max_px;
-    j["calibration_error"] = c;
-  }
-  j["dock6d_version"] = s.dock6d_version;
-  j["git_commit"] = s.git_commit;
-  j["build_type"] = s.build_type;
-  j["video_codec"] = s.video_codec;
+  for (const Field<S>& f : fields)
+    std::visit([&](auto member) { put(j, f.key, s.*member); }, f.member);
   return j;
+}
+
+template <class S>
+void fields_from_json(const nlohmann::json& j, std::span<const Field<S>> fields, S* s) {
+  for (const Field<S>& f : fields) {
+    const auto it = j.find(f.key);
+    if (it != j.end()) std::visit([&](auto member) { take(*it, &(s->*member)); }, f.member);
+  }
+}
+
+nlohmann::ordered_json summary_to_json(const RunSummary& s) {
+  return fields_to_json(s, std::span<const Field<RunSummary>>(kSummaryFields));
 }
 
 // Unknown keys are ignored and missing ones keep RunSummary's defaults, so
 // an older file still reads.
 RunSummary summary_from_json(const nlohmann::json& j) {
   RunSummary s;
-  auto str = [&](const char* k, std::string* out) {
-    if (j.contains(k) && j[k].is_string()) *out = j[k].get<std::string>();
-  };
-  auto num = [&](const char* k, double* out) {
-    if (j.contains(k) && j[k].is_number()) *out = j[k].get<double>();
-  };
-  auto flag = [&](const char* k, bool* out) {
-    if (j.contains(k) && j[k].is_boolean()) *out = j[k].get<bool>();
-  };
-  str("mission", &s.mission);
-  str("scenario", &s.scenario);
-  str("category", &s.category);
-  str("setting", &s.setting);
-  if (j.contains("seed") && j["seed"].is_number_unsigned()) s.seed = j["seed"].get<std::uint64_t>();
-  if (j.contains("build_seed") && j["build_seed"].is_number_unsigned())
-    s.build_seed = j["build_seed"].get<std::uint64_t>();
-  str("status", &s.status);
-  str("failure_reason", &s.failure_reason);
-  str("failure_message", &s.failure_message);
-  num("sim_time_s", &s.sim_time_s);
-  num("wall_time_s", &s.wall_time_s);
-  flag("docked", &s.docked);
-  flag("lifted", &s.lifted);
-  num("dock_error_mm", &s.dock_error_mm);
-  num("dock_error_deg", &s.dock_error_deg);
-  num("time_to_dock_s", &s.time_to_dock_s);
-  str("drawn_from", &s.drawn_from);
-  flag("interrupted", &s.interrupted);
-  flag("unsafe", &s.unsafe);
-  if (j.contains("unsafe_reasons") && j["unsafe_reasons"].is_array())
-    for (const auto& r : j["unsafe_reasons"])
-      if (r.is_string()) s.unsafe_reasons.push_back(r.get<std::string>());
-  str("mission_file", &s.mission_file);
-  str("tree_hash", &s.tree_hash);
-  str("world_file", &s.world_file);
-  str("scenario_file", &s.scenario_file);
-  str("noise", &s.noise);
-  if (j.contains("noise_terms") && j["noise_terms"].is_object()) {
-    for (const auto& [k, v] : j["noise_terms"].items())
-      if (v.is_number()) s.noise_terms.emplace_back(k, v.get<double>());
-  }
-  str("faults_file", &s.faults_file);
-  str("calibration_file", &s.calibration_file);
-  if (j.contains("calibration_error") && j["calibration_error"].is_object()) {
-    const nlohmann::json& c = j["calibration_error"];
-    CalibrationError e;
-    const auto get = [&](const char* k, double* out) {
-      if (c.contains(k) && c[k].is_number()) *out = c[k].get<double>();
-    };
-    if (c.contains("given") && c["given"].is_string()) e.given = c["given"].get<std::string>();
-    get("camera_mount_deg", &e.camera_mount_deg);
-    get("camera_mount_mm", &e.camera_mount_mm);
-    get("joint_offset_max_deg", &e.joint_offset_max_deg);
-    if (c.contains("joint_offset_deg") && c["joint_offset_deg"].is_array())
-      for (const auto& v : c["joint_offset_deg"])
-        if (v.is_number()) e.joint_offset_deg.push_back(v.get<double>());
-    get("connection_max_mm", &e.connection_max_mm);
-    get("connection_max_deg", &e.connection_max_deg);
-    get("fx_px", &e.fx_px);
-    get("fy_px", &e.fy_px);
-    get("cx_px", &e.cx_px);
-    get("cy_px", &e.cy_px);
-    get("k1", &e.k1);
-    get("intrinsics_max_px", &e.intrinsics_max_px);
-    s.calibration_error = e;
-  }
-  str("dock6d_version", &s.dock6d_version);
-  str("git_commit", &s.git_commit);
-  str("build_type", &s.build_type);
-  str("video_codec", &s.video_codec);
+  fields_from_json(j, std::span<const Field<RunSummary>>(kSummaryFields), &s);
   return s;
 }
 
