@@ -2,6 +2,7 @@
 #include "app/emulator/emulated_dynamixel.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include "world/hardware/dynamixel_joints.hpp"
 
@@ -13,6 +14,13 @@ using world::hardware::ServoMapping;
 namespace {
 constexpr std::uint16_t kModelXm430W350 = 1020;
 constexpr double kRadSPerVelocityUnit = dxl::xseries::kRpmPerVelocityUnit * 2 * M_PI / 60;
+
+// Whether a request parsed, and is for the control-table block at `address`
+// of `length` bytes (the one block each instruction serves here).
+template <class Request>
+bool asks_for(const std::optional<Request>& r, std::uint16_t address, std::uint16_t length) {
+  return r && r->address == address && r->length == length;
+}
 }  // namespace
 
 EmulatedDynamixel::EmulatedDynamixel(world::Robot& robot, std::uint16_t port)
@@ -51,18 +59,14 @@ void EmulatedDynamixel::handle(const dxl::Packet& p) {
       if (joint_of(p.id) >= 0) reply(dxl::status(p.id, 0, {}));
       break;
     case dxl::Instruction::kRead:
-      if (const auto r = dxl::parse_read(p); r && joint_of(p.id) >= 0 &&
-                                             r->address == dxl::xseries::kPresentPosition &&
-                                             r->length == 4) {
+      if (joint_of(p.id) >= 0 && asks_for(dxl::parse_read(p), dxl::xseries::kPresentPosition, 4)) {
         const auto f = feedback(joint_of(p.id));
         reply(dxl::status(p.id, 0, {f.begin() + 10, f.end()}));
       }
       break;
     case dxl::Instruction::kSyncWrite: {
       const auto w = dxl::parse_sync_write(p);
-      if (!w || w->address != dxl::xseries::kCommandAddress ||
-          w->length != dxl::xseries::kCommandLength)
-        break;
+      if (!asks_for(w, dxl::xseries::kCommandAddress, dxl::xseries::kCommandLength)) break;
       if (goal_rad_.size() != dof) goal_rad_ = robot_.joint_positions();
       Eigen::VectorXd speed = Eigen::VectorXd::Zero(dof);
       for (const auto& item : w->items) {
@@ -78,9 +82,7 @@ void EmulatedDynamixel::handle(const dxl::Packet& p) {
     }
     case dxl::Instruction::kSyncRead: {
       const auto r = dxl::parse_sync_read(p);
-      if (!r || r->address != dxl::xseries::kFeedbackAddress ||
-          r->length != dxl::xseries::kFeedbackLength)
-        break;
+      if (!asks_for(r, dxl::xseries::kFeedbackAddress, dxl::xseries::kFeedbackLength)) break;
       for (const std::uint8_t id : r->ids)
         if (joint_of(id) >= 0) reply(dxl::status(id, 0, feedback(joint_of(id))));
       break;
