@@ -10,6 +10,7 @@
 #include <random>
 #include <set>
 
+#include "world/io/rethrow_as.hpp"
 #include "world/io/yaml_reader.hpp"
 #include "world/sim/world_options.hpp"
 
@@ -313,11 +314,8 @@ ScenarioFile parse_scenario_text(const std::string& text, const std::string& pat
 }
 
 ScenarioFile load_scenario_file(const std::string& path) {
-  try {
-    return parse_scenario_text(world::io::read_text_file(path, "scenario file"), path);
-  } catch (const YamlError& e) {
-    throw ScenarioError(e.what());
-  }
+  return world::io::rethrow_as<ScenarioError>(
+      [&] { return parse_scenario_text(world::io::read_text_file(path, "scenario file"), path); });
 }
 
 ScenarioSelection parse_scenario_selection(const std::string& spec) {

@@ -5,26 +5,13 @@
 #include <fmt/format.h>
 
 #include "calibration/calibration_error.hpp"
+#include "world/io/rethrow_as.hpp"
 
 namespace dock6d::calibration {
 namespace io = world::io;
 
-namespace {
-
-// Runs `f`, turning the reader's YamlError into a DataError (same text).
-template <typename F>
-auto translated(F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const io::YamlError& e) {
-    throw DataError(e.what());
-  }
-}
-
-}  // namespace
-
 YAML::Node load_yaml_file(const std::string& path) {
-  const YAML::Node doc = translated([&] { return io::load_yaml_file(path); });
+  const YAML::Node doc = io::rethrow_as<DataError>([&] { return io::load_yaml_file(path); });
   if (!doc.IsMap()) throw DataError(path + ":1:1: not a YAML mapping (expected a mapping)");
   return doc;
 }
@@ -40,7 +27,7 @@ void fail_at(const std::string& file, const YAML::Node& node, const std::string&
 Fields::Fields(const YAML::Node& node, std::string file, std::string what)
     : file_(std::move(file)), what_(std::move(what)) {
   const bool nested = what_.find(".yaml") == std::string::npos && what_ != "calibration";
-  translated([&] {
+  io::rethrow_as<DataError>([&] {
     reader_.emplace(node, file_, nested ? what_ : std::string(), what_);
     return 0;
   });
@@ -49,46 +36,46 @@ Fields::Fields(const YAML::Node& node, std::string file, std::string what)
 bool Fields::has(const std::string& key) const { return reader_->has(key); }
 
 YAML::Node Fields::required(const std::string& key) {
-  return translated([&] { return reader_->required(key); });
+  return io::rethrow_as<DataError>([&] { return reader_->required(key); });
 }
 
 YAML::Node Fields::optional(const std::string& key) {
-  return translated([&] { return reader_->node(key); });
+  return io::rethrow_as<DataError>([&] { return reader_->node(key); });
 }
 
 bool Fields::flag(const std::string& key, bool absent) {
   const YAML::Node n = optional(key);
   if (!n.IsDefined()) return absent;
-  return translated([&] { return io::read_bool(n, file_, key); });
+  return io::rethrow_as<DataError>([&] { return io::read_bool(n, file_, key); });
 }
 
 double scalar_number(const YAML::Node& n, const std::string& file, const std::string& what) {
-  return translated([&] { return io::read_number(n, file, what); });
+  return io::rethrow_as<DataError>([&] { return io::read_number(n, file, what); });
 }
 
 std::vector<double> number_list(const YAML::Node& n, const std::string& file,
                                 const std::string& what, int count) {
-  return translated([&] {
+  return io::rethrow_as<DataError>([&] {
     return io::read_numbers(n, file, what,
                             count < 0 ? io::Count{} : io::Count::exactly(std::size_t(count)));
   });
 }
 
 double Fields::number(const std::string& key, double min, double max) {
-  return translated([&] { return reader_->number(key, io::Range::in(min, max)); });
+  return io::rethrow_as<DataError>([&] { return reader_->number(key, io::Range::in(min, max)); });
 }
 
 int Fields::integer(const std::string& key, int min, int max) {
-  return translated(
+  return io::rethrow_as<DataError>(
       [&] { return static_cast<int>(reader_->integer(key, io::Range::in(min, max))); });
 }
 
 std::string Fields::text(const std::string& key) {
-  return translated([&] { return reader_->text(key); });
+  return io::rethrow_as<DataError>([&] { return reader_->text(key); });
 }
 
 std::vector<double> Fields::numbers(const std::string& key, int count) {
-  return translated([&] {
+  return io::rethrow_as<DataError>([&] {
     return reader_->numbers(key, count < 0 ? io::Count{} : io::Count::exactly(std::size_t(count)));
   });
 }
@@ -108,7 +95,7 @@ YAML::Node Fields::sequence(const std::string& key, bool non_empty) {
 }
 
 void Fields::finish() const {
-  translated([&] {
+  io::rethrow_as<DataError>([&] {
     reader_->finish();
     return 0;
   });

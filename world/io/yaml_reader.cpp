@@ -418,100 +418,101 @@ void MapReader::fail(const YAML::Node& at, const std::string& message) const {
   io::fail(file_, at, message);
 }
 
-bool MapReader::get(const std::string& key, double& out, const Range& range) {
-  const YAML::Node n = node(key);
+namespace {
+
+// What MapReader's get()s share: false when `key` is absent, else
+// read(node, the key's full name) and true.
+template <class F>
+bool read_if_present(MapReader& r, const std::string& key, F&& read) {
+  const YAML::Node n = r.node(key);
   if (!n) return false;
-  out = read_number(n, file_, key_name(key), range);
+  read(n, r.key_name(key));
   return true;
+}
+
+}  // namespace
+
+bool MapReader::get(const std::string& key, double& out, const Range& range) {
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    out = read_number(n, file_, name, range);
+  });
 }
 
 bool MapReader::get(const std::string& key, int& out, const Range& range) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  Range r = range;
-  r.min = std::max(r.min, static_cast<double>(std::numeric_limits<int>::min()));
-  r.max = std::min(r.max, static_cast<double>(std::numeric_limits<int>::max()));
-  out = static_cast<int>(read_integer(n, file_, key_name(key), r));
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    Range r = range;
+    r.min = std::max(r.min, static_cast<double>(std::numeric_limits<int>::min()));
+    r.max = std::min(r.max, static_cast<double>(std::numeric_limits<int>::max()));
+    out = static_cast<int>(read_integer(n, file_, name, r));
+  });
 }
 
 bool MapReader::get(const std::string& key, std::uint64_t& out) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  out = read_uint64(n, file_, key_name(key));
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    out = read_uint64(n, file_, name);
+  });
 }
 
 bool MapReader::get(const std::string& key, bool& out) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  out = read_bool(n, file_, key_name(key));
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    out = read_bool(n, file_, name);
+  });
 }
 
 bool MapReader::get(const std::string& key, std::string& out, Text text) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  out = read_text(n, file_, key_name(key), text);
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    out = read_text(n, file_, name, text);
+  });
 }
 
 bool MapReader::get(const std::string& key, std::string& out,
                     const std::vector<std::string>& choices) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  out = read_choice(n, file_, key_name(key), choices);
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    out = read_choice(n, file_, name, choices);
+  });
 }
 
 bool MapReader::get(const std::string& key, Eigen::Vector2d& out, const Range& each) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  const auto v = read_numbers(n, file_, key_name(key), Count::exactly(2), each);
-  out = Eigen::Vector2d(v[0], v[1]);
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    const auto v = read_numbers(n, file_, name, Count::exactly(2), each);
+    out = Eigen::Vector2d(v[0], v[1]);
+  });
 }
 
 bool MapReader::get(const std::string& key, Eigen::Vector3d& out, const Range& each) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  const auto v = read_numbers(n, file_, key_name(key), Count::exactly(3), each);
-  out = Eigen::Vector3d(v[0], v[1], v[2]);
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    const auto v = read_numbers(n, file_, name, Count::exactly(3), each);
+    out = Eigen::Vector3d(v[0], v[1], v[2]);
+  });
 }
 
 bool MapReader::get(const std::string& key, std::vector<double>& out, Count count,
                     const Range& each) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  out = read_numbers(n, file_, key_name(key), count, each);
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    out = read_numbers(n, file_, name, count, each);
+  });
 }
 
 bool MapReader::get(const std::string& key, std::vector<std::string>& out, Count count, Text text) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  out = read_texts(n, file_, key_name(key), count, text);
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    out = read_texts(n, file_, name, count, text);
+  });
 }
 
 bool MapReader::get_radians(const std::string& key, double& out_rad, const Range& range) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  out_rad = read_radians(n, file_, key_name(key), range);
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    out_rad = read_radians(n, file_, name, range);
+  });
 }
 
 bool MapReader::get_radians(const std::string& key, Eigen::Vector3d& out_rad, const Range& each) {
-  const YAML::Node n = node(key);
-  if (!n) return false;
-  const std::string name = key_name(key);
-  if (unit_of(name).suffix != "deg" && unit_of(name).suffix != "rad")
-    throw std::logic_error("get_radians: '" + name + "' is not named in _deg or _rad");
-  const auto v = read_numbers(n, file_, name, Count::exactly(3), each);
-  const double k = unit_of(name).suffix == "deg" ? kRadPerDeg : 1.0;
-  out_rad = Eigen::Vector3d(v[0], v[1], v[2]) * k;
-  return true;
+  return read_if_present(*this, key, [&](const YAML::Node& n, const std::string& name) {
+    if (unit_of(name).suffix != "deg" && unit_of(name).suffix != "rad")
+      throw std::logic_error("get_radians: '" + name + "' is not named in _deg or _rad");
+    const auto v = read_numbers(n, file_, name, Count::exactly(3), each);
+    const double k = unit_of(name).suffix == "deg" ? kRadPerDeg : 1.0;
+    out_rad = Eigen::Vector3d(v[0], v[1], v[2]) * k;
+  });
 }
 
 double MapReader::number(const std::string& key, const Range& range) {

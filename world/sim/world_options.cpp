@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "world/io/rethrow_as.hpp"
 #include "world/io/yaml_reader.hpp"
 #include "world/sim/chain_files.hpp"
 
@@ -205,16 +206,6 @@ std::vector<std::string> profile_names(const WorldOptions& world) {
   return names;
 }
 
-// Errors of the reader become the world file's error type.
-template <class F>
-auto as_world_error(F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const io::YamlError& e) {
-    throw WorldFileError(e.what());
-  }
-}
-
 NoiseProfile hardware_like_defaults() {
   NoiseProfile n;
   n.name = "hardware_like";
@@ -306,7 +297,7 @@ TargetPlacement read_target(const YAML::Node& node, const std::string& file, Tar
 
 NoiseProfile noise_from_yaml(const WorldOptions& world, const YAML::Node& node,
                              const std::string& file) {
-  return as_world_error([&] { return read_noise_node(world, node, file); });
+  return io::rethrow_as<WorldFileError>([&] { return read_noise_node(world, node, file); });
 }
 
 NoiseProfile noise_with_terms(const WorldOptions& world, const std::string& profile,
@@ -336,7 +327,7 @@ NoiseProfile noise_with_terms(const WorldOptions& world, const std::string& prof
 
 TargetPlacement target_from_yaml(const YAML::Node& node, const std::string& file,
                                  TargetPlacement t) {
-  return as_world_error([&] { return read_target(node, file, t); });
+  return io::rethrow_as<WorldFileError>([&] { return read_target(node, file, t); });
 }
 
 Eigen::Isometry3d board_in_table(const CalibrationBoardOptions& b) {
@@ -441,7 +432,7 @@ WorldOptions read_world(const std::string& path) {
 }  // namespace
 
 WorldOptions load_world_options(const std::string& path) {
-  return as_world_error([&] { return read_world(path); });
+  return io::rethrow_as<WorldFileError>([&] { return read_world(path); });
 }
 
 }  // namespace dock6d::world::sim
