@@ -9,6 +9,7 @@
 
 #include "calibration/camera_model.hpp"
 #include "skills/vision/pinhole_image.hpp"
+#include "world/design_camera.hpp"
 #include "world/kinematics/chain_kinematics.hpp"
 
 namespace dock6d::calibration {
@@ -49,12 +50,7 @@ Board make_tag_board(const TagBoardLayout& l) {
 }
 
 world::CameraIntrinsics nominal_camera() {
-  world::CameraIntrinsics k;
-  k.width_px = 640;
-  k.height_px = 480;
-  k.fx = k.fy = 320.0 / std::tan(65.0 / 2 * M_PI / 180);
-  k.cx = 319.5;
-  k.cy = 239.5;
+  world::CameraIntrinsics k = world::design_camera();
   k.distortion = {0, 0, 0, 0, 0};
   return k;
 }

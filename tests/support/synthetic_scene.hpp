@@ -31,20 +31,13 @@
 #include <vector>
 
 #include "skills/vision/pinhole_image.hpp"
+#include "world/design_camera.hpp"
 #include "world/robot.hpp"
 
 namespace dock6d::test_vision {
 
 // 640x480, 65 deg horizontal field of view (DESIGN.md section 1).
-inline world::CameraIntrinsics default_intrinsics() {
-  world::CameraIntrinsics k;
-  k.width_px = 640;
-  k.height_px = 480;
-  k.fx = k.fy = 320.0 / std::tan(65.0 / 2 * M_PI / 180);
-  k.cx = 319.5;
-  k.cy = 239.5;
-  return k;
-}
+inline world::CameraIntrinsics default_intrinsics() { return world::design_camera(); }
 
 using skills::vision::project_points;
 
