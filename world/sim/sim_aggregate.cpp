@@ -83,18 +83,37 @@ bool SimWorld::Impl::on_rig(dBodyID b) const {
   return true;
 }
 
+namespace {
+
+// A body's mass and pose, and its inertia about its centre of mass in table
+// axes (ODE keeps it in body axes, 3x4).
+struct BodyMass {
+  double mass = 0;
+  Iso pose;
+  Mat3 inertia;
+};
+
+BodyMass body_mass(dBodyID b) {
+  dMass m;
+  dBodyGetMass(b, &m);
+  BodyMass out;
+  out.mass = m.mass;
+  out.pose = body_pose(b);
+  Mat3 ib;
+  ib << m.I[0], m.I[1], m.I[2], m.I[4], m.I[5], m.I[6], m.I[8], m.I[9], m.I[10];
+  out.inertia = out.pose.linear() * ib * out.pose.linear().transpose();
+  return out;
+}
+
+}  // namespace
+
 double SimWorld::Impl::inertia_about_pivot() const {
   double izz = 0;
   for (dBodyID b : bodies) {
     if (!on_rig(b)) continue;
-    dMass m;
-    dBodyGetMass(b, &m);
-    const Iso p = body_pose(b);
-    Mat3 ib;
-    ib << m.I[0], m.I[1], m.I[2], m.I[4], m.I[5], m.I[6], m.I[8], m.I[9], m.I[10];
-    const Mat3 iw = p.linear() * ib * p.linear().transpose();
-    const Vec3 d = p.translation();
-    izz += iw(2, 2) + m.mass * (d.x() * d.x() + d.y() * d.y());
+    const BodyMass m = body_mass(b);
+    const Vec3 d = m.pose.translation();
+    izz += m.inertia(2, 2) + m.mass * (d.x() * d.x() + d.y() * d.y());
   }
   return izz;
 }
@@ -102,12 +121,9 @@ double SimWorld::Impl::inertia_about_pivot() const {
 double SimWorld::Impl::angular_momentum_about_pivot() const {
   double lz = 0;
   for (dBodyID b : bodies) {
-    dMass m;
-    dBodyGetMass(b, &m);
-    const Iso p = body_pose(b);
-    Mat3 ib;
-    ib << m.I[0], m.I[1], m.I[2], m.I[4], m.I[5], m.I[6], m.I[8], m.I[9], m.I[10];
-    const Mat3 iw = p.linear() * ib * p.linear().transpose();
+    const BodyMass m = body_mass(b);
+    const Iso& p = m.pose;
+    const Mat3& iw = m.inertia;
     const Vec3 w(dBodyGetAngularVel(b)[0], dBodyGetAngularVel(b)[1], dBodyGetAngularVel(b)[2]);
     const Vec3 v(dBodyGetLinearVel(b)[0], dBodyGetLinearVel(b)[1], dBodyGetLinearVel(b)[2]);
     const Vec3 r = p.translation() - Vec3(0, 0, opt.pivot.height_m);
