@@ -25,6 +25,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "executive/loader.hpp"
@@ -122,6 +123,34 @@ void expect_whole_telemetry(const fs::path& csv) {
   for (const auto& r : rows) EXPECT_EQ(fields(r), fields(rows[0])) << r;
 }
 
+// A fresh folder of this process's own for one test: temp/dock6d_<name>_<pid>.
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("dock6d_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// The options that run `mission` quietly into `<dir>/out`.
+dock6d::tools::MissionRunOptions quiet_run(const fs::path& dir, const fs::path& mission) {
+  dock6d::tools::MissionRunOptions o;
+  o.mission = mission.string();
+  o.out = (dir / "out").string();
+  o.quiet = true;
+  return o;
+}
+
+// The trace rows of the node at `path`.
+std::vector<nlohmann::json> trace_rows_of(const fs::path& trace, const std::string& path) {
+  std::vector<nlohmann::json> rows;
+  for (const auto& l : lines_of(trace)) {
+    auto j = nlohmann::json::parse(l);
+    if (j["node"] == path) rows.push_back(std::move(j));
+  }
+  return rows;
+}
+
 TEST(NothingLost, SigtermMidRunEndsItInterruptedWithEveryFileWhole) {
   const fs::path out = fs::temp_directory_path() / ("dock6d_sigterm_" + std::to_string(getpid()));
   fs::remove_all(out);
@@ -169,10 +198,7 @@ TEST(NothingLost, AKilledRunLeavesAWholeSummaryTraceAndTelemetry) {
 // speed limit the centring's first wheel jump exceeds stops, the wheel is
 // brought to rest, the trace names the guard, the summary the reason.
 TEST(SafetyStop, ARunThatEndsInASafetyStopSaysWhyAndEndsAtRest) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("dock6d_safety_stop_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("safety_stop");
   const fs::path mission = dir / "strict.yaml";
   std::ofstream(mission) << "mission: strict\n"
                             "safety: {rig_max_speed_rad_s: 0.01}\n"
@@ -180,26 +206,18 @@ TEST(SafetyStop, ARunThatEndsInASafetyStopSaysWhyAndEndsAtRest) {
                             "  sequence:\n"
                             "    - search: {direction: 1}\n"
                             "    - center: {mode: jump, delta_px: 12}\n";
-  dock6d::tools::MissionRunOptions o;
-  o.mission = mission.string();
-  o.out = (dir / "out").string();
-  o.quiet = true;
-  EXPECT_EQ(dock6d::tools::run_robot_mission(o), 1);
+  EXPECT_EQ(dock6d::tools::run_robot_mission(quiet_run(dir, mission)), 1);
   const auto summary = nlohmann::json::parse(text_of(dir / "out" / "summary.json"));
   EXPECT_EQ(summary["status"], "failure");
   EXPECT_EQ(summary["failure_reason"], "safety_stop: rig_speed");
   EXPECT_NE(summary["failure_message"].get<std::string>().find("wheel at rest"), std::string::npos)
       << summary["failure_message"];
-  bool logged = false;
-  for (const auto& l : lines_of(dir / "out" / "trace.jsonl")) {
-    const auto j = nlohmann::json::parse(l);
-    if (j["node"] == "/safety/rig_speed") {
-      logged = true;
-      EXPECT_EQ(j["status"], "FAILURE");
-      EXPECT_EQ(j["reason"]["code"], "safety_stop");
-    }
+  const auto guard = trace_rows_of(dir / "out" / "trace.jsonl", "/safety/rig_speed");
+  EXPECT_FALSE(guard.empty());
+  for (const auto& j : guard) {
+    EXPECT_EQ(j["status"], "FAILURE");
+    EXPECT_EQ(j["reason"]["code"], "safety_stop");
   }
-  EXPECT_TRUE(logged);
   // Ground truth: the wheel has come to rest by the end.
   const auto rows = lines_of(dir / "out" / "telemetry.csv");
   ASSERT_GT(rows.size(), 2u);
@@ -238,9 +256,7 @@ double last_telemetry_time(const fs::path& csv) {
 // Before the fix, a signal in the hold after a SUCCESS ended the hold
 // early and the run still said success, not interrupted.
 TEST(NothingLost, SigtermInTheHoldAfterSuccessMarksTheRunInterrupted) {
-  const fs::path dir = fs::temp_directory_path() / ("dock6d_hold_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("hold");
   const fs::path mission = dir / "quick.yaml";
   // The wait succeeds at 0.3 s; the search (a skill: a robot mission) never runs.
   std::ofstream(mission) << "mission: quick\n"
@@ -248,10 +264,7 @@ TEST(NothingLost, SigtermInTheHoldAfterSuccessMarksTheRunInterrupted) {
                             "  fallback:\n"
                             "    - wait: {duration_s: 0.3}\n"
                             "    - search: {direction: 1}\n";
-  dock6d::tools::MissionRunOptions o;
-  o.mission = mission.string();
-  o.out = (dir / "out").string();
-  o.quiet = true;
+  dock6d::tools::MissionRunOptions o = quiet_run(dir, mission);
   o.telemetry_period_s = 0.01;
   // The hold lasts 2.5 s of simulated time from 0.3 s: signal at 0.6 s.
   // A signal after the run (its guard gone) must not end the test.
@@ -282,15 +295,10 @@ TEST(NothingLost, SigtermInTheHoldAfterSuccessMarksTheRunInterrupted) {
 }
 
 TEST(ModuleDead, ADeadModuleInTheSimEndsTheRunModuleDeadHeldAndAtRest) {
-  const fs::path dir = fs::temp_directory_path() / ("dock6d_dead_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("dead");
   std::ofstream(dir / "dead.yaml") << "faults:\n  - {type: module_dead, module: 1, start_s: 5}\n";
-  dock6d::tools::MissionRunOptions o;
-  o.mission = kSrc + "/missions/dock.yaml";
+  dock6d::tools::MissionRunOptions o = quiet_run(dir, kSrc + "/missions/dock.yaml");
   o.faults = (dir / "dead.yaml").string();
-  o.out = (dir / "out").string();
-  o.quiet = true;
   EXPECT_EQ(dock6d::tools::run_robot_mission(o), 1);
   const auto summary = nlohmann::json::parse(text_of(dir / "out" / "summary.json"));
   EXPECT_EQ(summary["status"], "failure");
@@ -302,16 +310,12 @@ TEST(ModuleDead, ADeadModuleInTheSimEndsTheRunModuleDeadHeldAndAtRest) {
   EXPECT_GT(summary["sim_time_s"].get<double>(), 6.5);
   EXPECT_LT(summary["sim_time_s"].get<double>(), 25.0);
   EXPECT_EQ(summary["unsafe"], false) << summary["unsafe_reasons"];
-  bool logged = false;
-  for (const auto& l : lines_of(dir / "out" / "trace.jsonl")) {
-    const auto j = nlohmann::json::parse(l);
-    if (j["node"] == "/safety/module_dead") {
-      logged = true;
-      EXPECT_EQ(j["reason"]["code"], "module_dead");
-      EXPECT_NEAR(j["t"].get<double>(), 6.5, 0.05);
-    }
+  const auto guard = trace_rows_of(dir / "out" / "trace.jsonl", "/safety/module_dead");
+  EXPECT_FALSE(guard.empty());
+  for (const auto& j : guard) {
+    EXPECT_EQ(j["reason"]["code"], "module_dead");
+    EXPECT_NEAR(j["t"].get<double>(), 6.5, 0.05);
   }
-  EXPECT_TRUE(logged);
   fs::remove_all(dir);
 }
 

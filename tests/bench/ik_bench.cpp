@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "app/kdl_peer.hpp"
@@ -52,39 +53,35 @@ void run(benchmark::State& state, Setup& s, plan::IkSolver& solver) {
 
 int modules_for(int dof) { return dof / 3; }
 
-void BM_Fast(benchmark::State& state) {
-  Setup s(modules_for(static_cast<int>(state.range(0))));
-  auto ik = plan::make_ik_solver("fast", *s.kin);
+// The benchmark's arm: its argument is the DOF.
+Setup setup_of(const benchmark::State& state) {
+  return Setup(modules_for(static_cast<int>(state.range(0))));
+}
+
+// A solver of make_ik_solver, by name.
+void run_solver(benchmark::State& state, const std::string& name,
+                const plan::IkParams& params = {}) {
+  Setup s = setup_of(state);
+  auto ik = plan::make_ik_solver(name, *s.kin, params);
   run(state, s, *ik);
 }
 
-void BM_KdlLma(benchmark::State& state) {
-  Setup s(modules_for(static_cast<int>(state.range(0))));
-  dock6d::tools::KdlIkPeer ik(s.chain, *s.kin, dock6d::tools::KdlIkPeer::Kind::kLma);
+// KDL's solver of that kind.
+void run_kdl(benchmark::State& state, dock6d::tools::KdlIkPeer::Kind kind) {
+  Setup s = setup_of(state);
+  dock6d::tools::KdlIkPeer ik(s.chain, *s.kin, kind);
   run(state, s, ik);
 }
 
-void BM_KdlNrJl(benchmark::State& state) {
-  Setup s(modules_for(static_cast<int>(state.range(0))));
-  dock6d::tools::KdlIkPeer ik(s.chain, *s.kin, dock6d::tools::KdlIkPeer::Kind::kNrJl);
-  run(state, s, ik);
-}
-
-void BM_PsoPaper(benchmark::State& state) {
-  Setup s(modules_for(static_cast<int>(state.range(0))));
-  auto ik = plan::make_ik_solver("pso_paper", *s.kin);
-  run(state, s, *ik);
-}
-
+void BM_Fast(benchmark::State& state) { run_solver(state, "fast"); }
+void BM_KdlLma(benchmark::State& state) { run_kdl(state, dock6d::tools::KdlIkPeer::Kind::kLma); }
+void BM_KdlNrJl(benchmark::State& state) { run_kdl(state, dock6d::tools::KdlIkPeer::Kind::kNrJl); }
+void BM_PsoPaper(benchmark::State& state) { run_solver(state, "pso_paper"); }
 // The full 1000 x 500 sweep (no early exit): the paper's worst case.
-void BM_PsoPaperFull(benchmark::State& state) {
-  Setup s(modules_for(static_cast<int>(state.range(0))));
-  auto ik = plan::make_ik_solver("pso_paper", *s.kin, {{"quality", 0}});
-  run(state, s, *ik);
-}
+void BM_PsoPaperFull(benchmark::State& state) { run_solver(state, "pso_paper", {{"quality", 0}}); }
 
 void BM_EndDockFk(benchmark::State& state) {
-  Setup s(modules_for(static_cast<int>(state.range(0))));
+  Setup s = setup_of(state);
   Eigen::VectorXd q = s.kin->mid_limits().array() + 0.3;
   for (auto _ : state) {
     q[0] += 1e-9;
@@ -93,7 +90,7 @@ void BM_EndDockFk(benchmark::State& state) {
 }
 
 void BM_EndDockFkAndJacobian(benchmark::State& state) {
-  Setup s(modules_for(static_cast<int>(state.range(0))));
+  Setup s = setup_of(state);
   Eigen::VectorXd q = s.kin->mid_limits().array() + 0.3;
   k::Pose p;
   k::Matrix6X j(6, s.kin->dof());
