@@ -27,16 +27,14 @@ struct BuiltRobot {
   calibration::ChainTruth truth;
 };
 
-BuiltRobot built_robot(const std::string& world_file, const std::string& noise,
-                       std::uint64_t build_seed, const char* command) {
+BuiltRobot built_robot(const SimBuildOptions& o, const char* command) {
   BuiltRobot r;
-  r.options =
-      world::sim::load_world_options(world_file.empty() ? default_world_for("") : world_file);
-  r.options.noise = world::sim::noise_profile(r.options, noise);
+  r.options = world::sim::load_world_options(o.world.empty() ? default_world_for("") : o.world);
+  r.options.noise = world::sim::noise_profile(r.options, o.noise);
   if (!r.options.noise.has_build_errors())
-    throw std::runtime_error(std::string(command) + ": noise profile '" + noise +
+    throw std::runtime_error(std::string(command) + ": noise profile '" + o.noise +
                              "' has no build errors (the robot is its nominal model)");
-  r.options.build_seed = build_seed;
+  r.options.build_seed = o.build_seed;
   const auto world = world::sim::SimWorld::create(r.options);
   r.build = world->build_truth();
   calibration::ChainTruth& truth = r.truth;
@@ -55,7 +53,7 @@ BuiltRobot built_robot(const std::string& world_file, const std::string& noise,
 }  // namespace
 
 BuildCheck check_calibration_against_build(const BuildCheckOptions& o) {
-  BuiltRobot r = built_robot(o.world, o.noise, o.build_seed, "calibrate check");
+  BuiltRobot r = built_robot(o, "calibrate check");
   const world::model::Chain nominal = world::sim::SimWorld::create(r.options)->chain();
   const calibration::CalibrationFile c =
       calibration::read_calibration_file(o.calibration, &nominal);
@@ -119,7 +117,7 @@ BuildCheck check_calibration_against_build(const BuildCheckOptions& o) {
 
 void write_sim_calibration_dataset(const SimDatasetOptions& o) {
   if (o.views < 1) throw std::runtime_error("sim-dataset: --views must be at least 1");
-  BuiltRobot r = built_robot(o.world, o.noise, o.build_seed, "sim-dataset");
+  BuiltRobot r = built_robot(o, "sim-dataset");
   const world::sim::WorldOptions& opt = r.options;
   calibration::ChainTruth& truth = r.truth;
 

@@ -26,13 +26,18 @@
 
 namespace dock6d::tools {
 
-struct SimDatasetOptions {
+// The simulated robot of a build seed: its errors drawn from a noise profile
+// of the world file (one with build errors).
+struct SimBuildOptions {
   std::string world;                     // world file; empty: the default
   std::string noise = "hardware_built";  // a profile of the world file with build errors
   std::uint64_t build_seed = 1;          // the robot
-  int views = 25;                        // images (20-30 give the accuracy)
-  std::uint64_t seed = 1;                // draws the board placement, the poses, the pixel noise
-  std::string out;                       // the dataset folder (created)
+};
+
+struct SimDatasetOptions : SimBuildOptions {
+  int views = 25;          // images (20-30 give the accuracy)
+  std::uint64_t seed = 1;  // draws the board placement, the poses, the pixel noise
+  std::string out;         // the dataset folder (created)
 };
 
 // Writes the folder. Throws std::runtime_error (a world file error, a
@@ -41,10 +46,7 @@ void write_sim_calibration_dataset(const SimDatasetOptions& options);
 
 // `dock6d calibrate check`: a chain calibration.yaml against the drawn build
 // of the simulated robot it was made for (an evaluator: ground truth).
-struct BuildCheckOptions {
-  std::string world;                     // world file; empty: the default
-  std::string noise = "hardware_built";  // the profile the robot was built with
-  std::uint64_t build_seed = 1;
+struct BuildCheckOptions : SimBuildOptions {
   std::string calibration;  // the chain calibration.yaml
   std::string data;         // its dataset folder (the sides of the gear play); may be empty
 };
