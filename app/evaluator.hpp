@@ -47,10 +47,19 @@ struct DockError {
 };
 DockError dock_error(const world::TruthSnapshot& truth);
 
+// The given camera intrinsics against the true ones (px).
+struct IntrinsicsError {
+  double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0;  // given - true
+  double k1 = 0;                                      // given - true
+  // The largest distance between where the true camera images a point and
+  // where the given intrinsics put it, over a grid of the image (px).
+  double intrinsics_max_px = 0;
+};
+
 // What the skills were given (the nominal model or a calibration file)
 // against the robot's drawn build (BuildTruth), term by term. Errors are
 // given - true; angles in degrees, lengths in mm, pixels in px.
-struct CalibrationError {
+struct CalibrationError : IntrinsicsError {
   std::string given;                     // "nominal" or "calibration"
   double camera_mount_deg = 0;           // rotation between the given and the true camera mount
   double camera_mount_mm = 0;            // distance between them
@@ -58,11 +67,6 @@ struct CalibrationError {
   double joint_offset_max_deg = 0;       // the largest |joint_offset_deg|
   double connection_max_mm = 0;          // worst module-to-module connection (modules 1..)
   double connection_max_deg = 0;
-  double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0;  // given - true
-  double k1 = 0;                                      // given - true
-  // The largest distance between where the true camera images a point and
-  // where the given intrinsics put it, over a grid of the image (px).
-  double intrinsics_max_px = 0;
 };
 
 // `given_chain` and `given_offsets_rad` (q_true = q_reported + offset, the

@@ -103,14 +103,8 @@ BuildCheck check_calibration_against_build(const BuildCheckOptions& o) {
         std::max(out.connection_max_mm,
                  calibration::translation_error_m(c.connections[m], eq.chain.connections[m]) * 1e3);
   }
-  const CalibrationError ie =
+  static_cast<IntrinsicsError&>(out) =
       calibration_error(r.build, nominal, nominal, Eigen::VectorXd::Zero(dof), c.intrinsics, true);
-  out.fx_px = ie.fx_px;
-  out.fy_px = ie.fy_px;
-  out.cx_px = ie.cx_px;
-  out.cy_px = ie.cy_px;
-  out.k1 = ie.k1;
-  out.intrinsics_max_px = ie.intrinsics_max_px;
   out.rms_px = c.rms_px;
   return out;
 }

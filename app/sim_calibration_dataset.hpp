@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "app/evaluator.hpp"
+
 namespace dock6d::tools {
 
 // The simulated robot of a build seed: its errors drawn from a noise profile
@@ -57,14 +59,12 @@ struct BuildCheckOptions : SimBuildOptions {
 // link rested on the same side s in every view (its play held) part of its
 // offset (s times the sim's half play: the side its load holds it on when
 // docking too).
-struct BuildCheck {
-  double mount_deg = 0, mount_mm = 0;                    // camera mount
+struct BuildCheck : IntrinsicsError {  // the calibration's intrinsics against the true ones
+  double mount_deg = 0, mount_mm = 0;  // camera mount
   double nominal_mount_deg = 0, nominal_mount_mm = 0;    // the nominal mount, the same way
   double offset_max_deg = 0;                             // worst estimated (not held) joint offset
   std::vector<double> offset_deg;                        // per joint (0 where held)
   double connection_max_deg = 0, connection_max_mm = 0;  // worst connection
-  double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0, k1 = 0;
-  double intrinsics_max_px = 0;  // evaluator.hpp's intrinsics_max_px
   double rms_px = 0;
   std::vector<int> held_joints;  // offsets held by the solve
 };
