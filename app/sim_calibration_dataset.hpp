@@ -24,15 +24,22 @@
 #include <string>
 #include <vector>
 
+#include "app/evaluator.hpp"
+
 namespace dock6d::tools {
 
-struct SimDatasetOptions {
+// The simulated robot of a build seed: its errors drawn from a noise profile
+// of the world file (one with build errors).
+struct SimBuildOptions {
   std::string world;                     // world file; empty: the default
   std::string noise = "hardware_built";  // a profile of the world file with build errors
   std::uint64_t build_seed = 1;          // the robot
-  int views = 25;                        // images (20-30 give the accuracy)
-  std::uint64_t seed = 1;                // draws the board placement, the poses, the pixel noise
-  std::string out;                       // the dataset folder (created)
+};
+
+struct SimDatasetOptions : SimBuildOptions {
+  int views = 25;          // images (20-30 give the accuracy)
+  std::uint64_t seed = 1;  // draws the board placement, the poses, the pixel noise
+  std::string out;         // the dataset folder (created)
 };
 
 // Writes the folder. Throws std::runtime_error (a world file error, a
@@ -41,10 +48,7 @@ void write_sim_calibration_dataset(const SimDatasetOptions& options);
 
 // `dock6d calibrate check`: a chain calibration.yaml against the drawn build
 // of the simulated robot it was made for (an evaluator: ground truth).
-struct BuildCheckOptions {
-  std::string world;                     // world file; empty: the default
-  std::string noise = "hardware_built";  // the profile the robot was built with
-  std::uint64_t build_seed = 1;
+struct BuildCheckOptions : SimBuildOptions {
   std::string calibration;  // the chain calibration.yaml
   std::string data;         // its dataset folder (the sides of the gear play); may be empty
 };
@@ -55,14 +59,12 @@ struct BuildCheckOptions {
 // link rested on the same side s in every view (its play held) part of its
 // offset (s times the sim's half play: the side its load holds it on when
 // docking too).
-struct BuildCheck {
-  double mount_deg = 0, mount_mm = 0;                    // camera mount
+struct BuildCheck : IntrinsicsError {  // the calibration's intrinsics against the true ones
+  double mount_deg = 0, mount_mm = 0;  // camera mount
   double nominal_mount_deg = 0, nominal_mount_mm = 0;    // the nominal mount, the same way
   double offset_max_deg = 0;                             // worst estimated (not held) joint offset
   std::vector<double> offset_deg;                        // per joint (0 where held)
   double connection_max_deg = 0, connection_max_mm = 0;  // worst connection
-  double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0, k1 = 0;
-  double intrinsics_max_px = 0;  // evaluator.hpp's intrinsics_max_px
   double rms_px = 0;
   std::vector<int> held_joints;  // offsets held by the solve
 };
