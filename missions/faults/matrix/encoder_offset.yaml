@@ -1,5 +1,6 @@
-# A 5 deg encoder offset on joint 2 (the lift checks the joints and fails
-# with lift_failed).
+# A 5 deg encoder offset on joint 2. The arm goes 5 deg off where the skills
+# send it: a move into the target stalls (arm_stalled, C-1 near, seed 1001,
+# eighth session), or the lift checks the joints and fails (lift_failed).
 faults:
   - {type: encoder_offset, joint: 2, offset_deg: 5}
-expect: {outcome: stopped, reason: lift_failed, within_s: 300}
+expect: {outcome: stopped, reason: [arm_stalled, lift_failed], within_s: 300}
