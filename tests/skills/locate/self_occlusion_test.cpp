@@ -13,6 +13,8 @@
 
 #include "app/mission_run.hpp"
 #include "app/scenario.hpp"
+#include "tests/support/near_locate_world.hpp"
+#include "world/design_camera.hpp"
 #include "world/sim/camera_renderer.hpp"
 #include "world/sim/sim_world.hpp"
 #include "world/sim/world_options.hpp"
@@ -22,13 +24,8 @@ namespace {
 
 const std::string kSrc = DOCK6D_SOURCE_DIR;
 
-world::CameraIntrinsics intrinsics() {
-  world::CameraIntrinsics k;
-  k.fx = k.fy = 320.0 / std::tan(65.0 / 2 * M_PI / 180);
-  k.cx = 319.5;
-  k.cy = 239.5;
-  return k;
-}
+// The design's camera (640x480, 65 deg).
+world::CameraIntrinsics intrinsics() { return world::design_camera(); }
 
 Pose at(double x, double y, double z) {
   Pose p = Pose::Identity();
@@ -127,32 +124,16 @@ TEST(SelfOcclusion, LinkBoxesFollowTheKinematics) {
   ASSERT_EQ(boxes.size(), 8u);
   for (std::size_t i = 0; i < boxes.size(); ++i) {
     EXPECT_NEAR(boxes[i].center.translation().head<2>().norm(), 0, 1e-9) << i;
-    if (i > 0) EXPECT_LT(boxes[i].center.translation().z(), boxes[i - 1].center.translation().z());
+    if (i > 0) {
+      EXPECT_LT(boxes[i].center.translation().z(), boxes[i - 1].center.translation().z());
+    }
   }
   EXPECT_EQ(boxes[4].module, 1);
   EXPECT_EQ(boxes[4].link, 0);
   EXPECT_THROW(link_boxes(kin, opt.arm.chain, Eigen::VectorXd::Zero(5)), std::invalid_argument);
 }
 
-// The world of C-1 near (table1_jitter.yaml, seed 20001, ideal) with the rig
-// and the arm as they were at the first locate of `dock6d run
-// missions/dock.yaml ... --seed 20001 --noise hardware_like` (telemetry.csv
-// at t = 25 s): the marker centred, the tag's lower edge out of the image and
-// behind the arm's end module.
-std::unique_ptr<world::sim::SimWorld> near_world_at_locate(const std::vector<double>& q_rad) {
-  world::sim::WorldOptions opt =
-      world::sim::load_world_options(kSrc + "/missions/worlds/default.yaml");
-  const tools::ScenarioFile file =
-      tools::load_scenario_file(kSrc + "/missions/scenarios/table1_jitter.yaml");
-  tools::apply_scenario(opt, tools::resolve_scenario(file, *file.find("C-1 near"), 20001), "ideal",
-                        file.path);
-  opt.rig_start_deg = -0.068585 * 180 / M_PI;
-  opt.arm.initial_joints_deg.clear();
-  for (double q : q_rad) opt.arm.initial_joints_deg.push_back(q * 180 / M_PI);
-  auto world = world::sim::SimWorld::create(opt);
-  world->wait(0.2);
-  return world;
-}
+using dock6d::testing::near_world_at_locate;
 
 struct RenderCheck {
   int points = 0;     // grid points of the tag region inside the image
@@ -226,7 +207,7 @@ RenderCheck check_against_renderer(const world::sim::SimWorld& world) {
 }
 
 TEST(SelfOcclusionRendered, AgreesWithTheRendererWhereTheArmHidesTheTag) {
-  const auto world = near_world_at_locate({1.39212, 0, -1.39212, -1.39212, 0, 1.39697});
+  const auto world = near_world_at_locate();
   const RenderCheck r = check_against_renderer(*world);
   // Part of the tag region is drawn, part of it under the end module.
   EXPECT_GT(r.points, 200);

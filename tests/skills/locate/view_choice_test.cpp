@@ -19,20 +19,15 @@
 #include "skills/docking/dock_path.hpp"
 #include "skills/vision/blob_tracker.hpp"
 #include "skills/vision/tag_detector.hpp"
+#include "tests/support/near_locate_world.hpp"
+#include "world/design_camera.hpp"
 #include "world/sim/sim_world.hpp"
 
 namespace dock6d::skills::locate {
 namespace {
 
-const std::string kSrc = DOCK6D_SOURCE_DIR;
-
-world::CameraIntrinsics intrinsics() {
-  world::CameraIntrinsics k;
-  k.fx = k.fy = 320.0 / std::tan(65.0 / 2 * M_PI / 180);
-  k.cx = 319.5;
-  k.cy = 239.5;
-  return k;
-}
+// The design's camera (640x480, 65 deg).
+world::CameraIntrinsics intrinsics() { return world::design_camera(); }
 
 // A camera 0.25 m over a level marker, looking down and a little aslant.
 Pose camera_looking_down() {
@@ -121,19 +116,8 @@ struct NearLocate {
 };
 
 NearLocate near_locate() {
-  world::sim::WorldOptions opt =
-      world::sim::load_world_options(kSrc + "/missions/worlds/default.yaml");
-  const tools::ScenarioFile file =
-      tools::load_scenario_file(kSrc + "/missions/scenarios/table1_jitter.yaml");
-  tools::apply_scenario(opt, tools::resolve_scenario(file, *file.find("C-1 near"), 20001), "ideal",
-                        file.path);
-  opt.rig_start_deg = -0.068585 * 180 / M_PI;
-  opt.arm.initial_joints_deg.clear();
-  for (double q : {1.39212, 0.0, -1.39212, -1.39212, 0.0, 1.39697})
-    opt.arm.initial_joints_deg.push_back(q * 180 / M_PI);
   NearLocate n;
-  n.world = world::sim::SimWorld::create(opt);
-  n.world->wait(0.2);
+  n.world = testing::near_world_at_locate();
   n.k = n.world->camera_intrinsics();
   n.q = n.world->joint_positions();
   const world::kinematics::ChainKinematics kin(n.world->chain());
@@ -143,7 +127,7 @@ NearLocate near_locate() {
   vision::BlobTracker blobs;
   const vision::BlobObservation b = blobs.track(n.world->render_camera_ideal());
   EXPECT_TRUE(b.seen);
-  const skills::TargetModuleInfo t = tools::target_info(opt.target_module);
+  const skills::TargetModuleInfo t = tools::target_info(n.world->options().target_module);
   n.up = n.world->rig().pivot_axis;
   const Eigen::Vector2d centroid(b.centroid_px.x, b.centroid_px.y);
   n.guesses = tag_guesses_from_marker(kin.camera(n.q), n.k, centroid, b.area_px,
