@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "executive/loader.hpp"
+#include "tests/support/dock6d_cli.hpp"
 
 namespace fs = std::filesystem;
 
@@ -84,13 +85,6 @@ std::vector<std::string> lines_of(const fs::path& p) {
   return out;
 }
 
-std::string text_of(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // Waits (up to a minute) until the run has written `rows` telemetry rows.
 bool wait_for_rows(const fs::path& out, std::size_t rows) {
   for (int i = 0; i < 1200; ++i) {
@@ -102,7 +96,7 @@ bool wait_for_rows(const fs::path& out, std::size_t rows) {
 
 // Every trace line a whole JSON object with t, node and status; the file ends in a newline.
 void expect_whole_trace(const fs::path& trace) {
-  const std::string text = text_of(trace);
+  const std::string text = dock6d::testing::read_text(trace);
   ASSERT_FALSE(text.empty());
   EXPECT_EQ(text.back(), '\n');
   for (const auto& l : lines_of(trace)) {
@@ -114,7 +108,7 @@ void expect_whole_trace(const fs::path& trace) {
 
 // Every telemetry row has the header's number of fields; the file ends in a newline.
 void expect_whole_telemetry(const fs::path& csv) {
-  const std::string text = text_of(csv);
+  const std::string text = dock6d::testing::read_text(csv);
   ASSERT_FALSE(text.empty());
   EXPECT_EQ(text.back(), '\n');
   const auto rows = lines_of(csv);
@@ -162,7 +156,7 @@ TEST(NothingLost, SigtermMidRunEndsItInterruptedWithEveryFileWhole) {
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 1);  // a failed mission, not a crash
-  const auto summary = nlohmann::json::parse(text_of(out / "summary.json"));
+  const auto summary = nlohmann::json::parse(dock6d::testing::read_text(out / "summary.json"));
   EXPECT_EQ(summary["status"], "failure");
   EXPECT_EQ(summary["failure_reason"], "interrupted");
   EXPECT_EQ(summary["interrupted"], true);
@@ -185,7 +179,7 @@ TEST(NothingLost, AKilledRunLeavesAWholeSummaryTraceAndTelemetry) {
   int status = 0;
   waitpid(pid, &status, 0);
   // summary.json, written atomically when the scenario was known, says so.
-  const auto summary = nlohmann::json::parse(text_of(out / "summary.json"));
+  const auto summary = nlohmann::json::parse(dock6d::testing::read_text(out / "summary.json"));
   EXPECT_EQ(summary["status"], "error");
   EXPECT_EQ(summary["failure_reason"], "incomplete");
   EXPECT_FALSE(fs::exists(out / "summary.json.tmp"));
@@ -207,7 +201,8 @@ TEST(SafetyStop, ARunThatEndsInASafetyStopSaysWhyAndEndsAtRest) {
                             "    - search: {direction: 1}\n"
                             "    - center: {mode: jump, delta_px: 12}\n";
   EXPECT_EQ(dock6d::tools::run_robot_mission(quiet_run(dir, mission)), 1);
-  const auto summary = nlohmann::json::parse(text_of(dir / "out" / "summary.json"));
+  const auto summary =
+      nlohmann::json::parse(dock6d::testing::read_text(dir / "out" / "summary.json"));
   EXPECT_EQ(summary["status"], "failure");
   EXPECT_EQ(summary["failure_reason"], "safety_stop: rig_speed");
   EXPECT_NE(summary["failure_message"].get<std::string>().find("wheel at rest"), std::string::npos)
@@ -219,11 +214,9 @@ TEST(SafetyStop, ARunThatEndsInASafetyStopSaysWhyAndEndsAtRest) {
     EXPECT_EQ(j["reason"]["code"], "safety_stop");
   }
   // Ground truth: the wheel has come to rest by the end.
-  const auto rows = lines_of(dir / "out" / "telemetry.csv");
-  ASSERT_GT(rows.size(), 2u);
-  const std::string& last = rows.back();
-  const auto c1 = last.find(','), c2 = last.find(',', c1 + 1), c3 = last.find(',', c2 + 1);
-  EXPECT_LT(std::abs(std::stod(last.substr(c2 + 1, c3 - c2 - 1))), 0.6) << last;
+  const auto rig = dock6d::testing::read_rig_telemetry(dir / "out" / "telemetry.csv");
+  ASSERT_GT(rig.size(), 1u);
+  EXPECT_LT(std::abs(rig.back().wheel_speed_rad_s), 0.6) << "t " << rig.back().t_s;
   fs::remove_all(dir);
 }
 
@@ -285,7 +278,8 @@ TEST(NothingLost, SigtermInTheHoldAfterSuccessMarksTheRunInterrupted) {
   watcher.join();
   signal(SIGTERM, SIG_DFL);
   ASSERT_TRUE(signalled) << "the run ended before the watcher saw t = 0.6 s";
-  const auto summary = nlohmann::json::parse(text_of(dir / "out" / "summary.json"));
+  const auto summary =
+      nlohmann::json::parse(dock6d::testing::read_text(dir / "out" / "summary.json"));
   EXPECT_EQ(code, 1);
   EXPECT_EQ(summary["status"], "failure");
   EXPECT_EQ(summary["failure_reason"], "interrupted");
@@ -300,7 +294,8 @@ TEST(ModuleDead, ADeadModuleInTheSimEndsTheRunModuleDeadHeldAndAtRest) {
   dock6d::tools::MissionRunOptions o = quiet_run(dir, kSrc + "/missions/dock.yaml");
   o.faults = (dir / "dead.yaml").string();
   EXPECT_EQ(dock6d::tools::run_robot_mission(o), 1);
-  const auto summary = nlohmann::json::parse(text_of(dir / "out" / "summary.json"));
+  const auto summary =
+      nlohmann::json::parse(dock6d::testing::read_text(dir / "out" / "summary.json"));
   EXPECT_EQ(summary["status"], "failure");
   EXPECT_EQ(summary["failure_reason"], "module_dead");  // was arm_stalled
   const std::string message = summary["failure_message"];
