@@ -103,11 +103,8 @@ class SolveCalibration final : public exec::SyncActionNode {
         return fail(kCalibrationFailed,
                     fmt::format("the board is in {} of the {} views, expected at least {}",
                                 obs.views.size(), d.poses.size(), o_.min_views));
-      calibration::ChainCalibrationOptions co;
-      co.base_pivot = d.base_pivot;
-      co.gear_play = d.gear_play;
       const calibration::ChainCalibrationResult r =
-          calibration::calibrate_chain(chain, obs, calibration::joint_angles(d), d.camera, co);
+          calibration::calibrate_chain_dataset(chain, d, obs);
       const calibration::SolveSummary& s = r.summary;
       if (!s.usable)
         return fail(kCalibrationFailed,

@@ -103,11 +103,7 @@ int run_calibrate(const CalibrateRequest& r, std::ostream& out, std::ostream& er
               "{}): the dataset was recorded with another chain",
               d.poses[i].where, i, d.poses[i].joints_rad.size(), chain.dof(), chain.name,
               r.chain_path));
-      ChainCalibrationOptions o;
-      o.base_pivot = d.base_pivot;
-      o.gear_play = d.gear_play;
-      const ChainCalibrationResult res =
-          calibrate_chain(chain, observations(d), joint_angles(d), d.camera, o);
+      const ChainCalibrationResult res = calibrate_chain_dataset(chain, d, observations(d));
       return finish(res.summary, calibration_yaml(res, chain), r.out_path, out, err);
     }
     err << "calibrate: unknown mode '" << r.mode << "', expected hand-eye, chain or intrinsics\n";

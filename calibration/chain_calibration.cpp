@@ -420,4 +420,18 @@ ChainCalibrationResult calibrate_chain(const model::Chain& chain, const BoardObs
   return out;
 }
 
+ChainCalibrationResult calibrate_chain_dataset(const model::Chain& chain, const Dataset& dataset,
+                                               const BoardObservations& first,
+                                               ChainCalibrationOptions options) {
+  options.base_pivot = dataset.base_pivot;
+  options.gear_play = dataset.gear_play;
+  const std::vector<Eigen::VectorXd> q = joint_angles(dataset);
+  ChainCalibrationResult r = calibrate_chain(chain, first, q, dataset.camera, options);
+  bool distorted = false;
+  for (double d : r.intrinsics.distortion) distorted = distorted || d != 0;
+  if (!r.summary.usable || !distorted) return r;
+  return calibrate_chain(chain, detect_board_undistorted(dataset, r.intrinsics), q, dataset.camera,
+                         options);
+}
+
 }  // namespace dock6d::calibration

@@ -114,6 +114,19 @@ ChainCalibrationResult calibrate_chain(const world::model::Chain& chain,
                                        const world::CameraIntrinsics& initial,
                                        const ChainCalibrationOptions& options = {});
 
+// A dataset folder's chain calibration, as `dock6d calibrate chain` and the
+// calibration mission run it: calibrate_chain on `first` (detect_board's
+// corners), then, when that solve is usable and its lens has distortion,
+// again on the corners detect_board_undistorted finds in the images
+// undistorted with its intrinsics (the detector's corners on a distorted
+// image are biased outward; board_detection.hpp). Both solves start from
+// the dataset's camera.yaml; the result is the last one's. The dataset's
+// rig.yaml and gear_play.yaml set options.base_pivot and gear_play.
+ChainCalibrationResult calibrate_chain_dataset(const world::model::Chain& chain,
+                                               const Dataset& dataset,
+                                               const BoardObservations& first,
+                                               ChainCalibrationOptions options = {});
+
 // The side of its gear play each joint's link rests on at joint angles q
 // (+1: ahead of the motor, -1: behind): the sign of the gravity torque on
 // the joint from everything beyond it (the chain's link masses), or

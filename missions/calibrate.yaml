@@ -6,11 +6,22 @@
 # calibration.yaml beside it (OUT/calibration.yaml, OUT/dataset/).
 #
 # Run: dock6d run missions/calibrate.yaml --world missions/worlds/calibration_board.yaml --scenario missions/scenarios/calibration.yaml#calibration --build-seed 3 --out out/calibrate
+#
+# Why these settings (docs/results.md, Calibration as a mission over 10
+# build seeds, tenth session): the encoders read 0.15 deg of noise, and a
+# view's joint angles are the mean of its readings, which the solve takes as
+# exact; at 20 Hz over 1.5 s (30 readings, 0.027 deg a joint) that error was
+# the largest left. The mission ticks (and reads the encoders) at 100 Hz and
+# averages 10 s a pose (1000 readings), over 30 poses; in_view_fraction 0.6
+# lets the camera turn farther off the board (rotation spread about 11 and
+# 15 deg instead of 7 and 11: the mount's translation is set by how much
+# the camera turns), and 8000 candidates leave enough poses whose joint
+# loads keep their sign (load_sign_margin_rad).
 mission: calibrate
 description: Record views of the tag board over a well-spread pose set, solve the chain calibration
-tick_period_s: 0.05
+tick_period_s: 0.01
 max_time_s: 900
 tree:
   sequence:
-    - record_calibration_views: {views: 20, seed: 1, out: views}
+    - record_calibration_views: {views: 30, seed: 1, average_s: 10, candidates: 8000, in_view_fraction: 0.6, out: views}
     - solve_calibration: {views: "{views}"}

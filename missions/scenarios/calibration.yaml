@@ -10,6 +10,7 @@ scenarios:
     rig_start_deg: 0.0
     noise: hardware_built
     runs: 1
+    time_limit_s: 600          # 30 poses, each settled and read for 8 s (missions/calibrate.yaml)
     seed: 1
   # The same robot with servos without gear play (hardware_built but
   # backlash_deg 0): what the solve reaches when the encoders see the links.
@@ -19,4 +20,5 @@ scenarios:
     rig_start_deg: 0.0
     noise: {base: hardware_built, backlash_deg: 0}
     runs: 1
+    time_limit_s: 600          # 30 poses, each settled and read for 8 s (missions/calibrate.yaml)
     seed: 1

@@ -54,6 +54,8 @@ class RecordCalibrationViews final : public ArmAction {
     double settle_s = 2.0;
     double approach_rad = 0.03;
     bool approach_against_load = true;
+    double load_sign_margin_rad = 0.035;
+    double unloaded_torque_nm = 0.005;
     double average_s = 1.5;
     double speed_rad_s = 0.3;
     double stall_s = 4.0;
@@ -109,6 +111,16 @@ class RecordCalibrationViews final : public ArmAction {
                "masses) instead of from below: the motor lifts the link onto the flank the "
                "load then rests it on, so every joint's side of its play is its load's, "
                "however small the load")
+        .param("load_sign_margin_rad", &O::load_sign_margin_rad,
+               "with approach_against_load, keep only poses at which every joint's gravity load "
+               "keeps its sign (or stays below unloaded_torque_nm) with every joint this far off "
+               "its reported angle (the build's zero offsets: the solve takes the sides of the "
+               "gear play from the nominal chain at the reported angles)",
+               at_least(0))
+        .param("unloaded_torque_nm", &O::unloaded_torque_nm,
+               "a joint load whose sign is not sure must stay below this (well below the bearing "
+               "friction, so the link stays on the side the approach left it on)",
+               at_least(0))
         .param("average_s", &O::average_s,
                "average the encoders this long (every tick) while the arm stands", at_least(0))
         .param("speed_rad_s", &O::speed_rad_s, "joint speed (largest joint)", above(0))
@@ -266,8 +278,10 @@ class RecordCalibrationViews final : public ArmAction {
         if ((kin.frame(q, r).translation() - b.point).dot(b.up) < o_.clearance_m) return false;
       return true;
     };
+    const world::model::Chain& chain = ctx_.robot().chain();
     const auto usable = [&](const Eigen::VectorXd& q) {
       if (!kin.within_limits(q) || !clear(q)) return false;
+      if (o_.approach_against_load && !load_sides_sure(kin, chain, q)) return false;
       const Pose cam = kin.camera(q);
       if (cam.linear().col(2).dot(-b.up) < std::cos(o_.max_tilt_deg * kDeg)) return false;
       const Pose inv = cam.inverse();
@@ -386,6 +400,32 @@ class RecordCalibrationViews final : public ArmAction {
         if (tau[j] != 0) side[j] = tau[j] > 0 ? 1 : -1;
     }
     return q + o_.approach_rad * side;
+  }
+
+  // True if every joint's side of its gear play is what the solve will take
+  // it to be (the sign of its load on the nominal chain at q) on the robot
+  // as built: the load keeps its sign with the joints up to
+  // load_sign_margin_rad off q (to first order, each joint's sensitivity
+  // summed), or is too small to move the link off the flank the approach
+  // left it on. A load near zero whose sign a build error can turn would
+  // leave the link on either flank: a 0.48 deg error of that joint in that
+  // view (a roll joint at 0.001 N m nominal, 0.012 N m as built, seen in the
+  // sim on build seed 6).
+  bool load_sides_sure(const ChainKinematics& kin, const world::model::Chain& chain,
+                       const Eigen::VectorXd& q) const {
+    const Eigen::VectorXd tau = docking::gravity_torques(kin, chain, q);
+    Eigen::VectorXd spread = Eigen::VectorXd::Zero(q.size());
+    constexpr double kStep = 1e-4;
+    for (int i = 0; i < q.size(); ++i) {
+      Eigen::VectorXd qi = q;
+      qi[i] += kStep;
+      spread += ((docking::gravity_torques(kin, chain, qi) - tau) / kStep).cwiseAbs() *
+                o_.load_sign_margin_rad;
+    }
+    for (int j = 0; j < q.size(); ++j)
+      if (std::abs(tau[j]) <= spread[j] && std::abs(tau[j]) + spread[j] > o_.unloaded_torque_nm)
+        return false;
+    return true;
   }
 
   // Appends the straight joint line from `from` (excluded) to `to`, a
