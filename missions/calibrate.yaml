@@ -12,16 +12,14 @@
 # view's joint angles are the mean of its readings, which the solve takes as
 # exact; at 20 Hz over 1.5 s (30 readings, 0.027 deg a joint) that error was
 # the largest left. The mission ticks (and reads the encoders) at 100 Hz and
-# averages 10 s a pose (1000 readings), over 30 poses; in_view_fraction 0.6
-# lets the camera turn farther off the board (rotation spread about 11 and
-# 15 deg instead of 7 and 11: the mount's translation is set by how much
-# the camera turns), and 8000 candidates leave enough poses whose joint
-# loads keep their sign (load_sign_margin_rad).
+# averages 10 s a pose (1000 readings), over 30 poses; 8000 candidates
+# leave enough poses whose joint loads keep their sign (load_sign_margin_rad)
+# for the rotation spread min_spread_deg asks (3000 did not on build seed 8).
 mission: calibrate
 description: Record views of the tag board over a well-spread pose set, solve the chain calibration
 tick_period_s: 0.01
 max_time_s: 900
 tree:
   sequence:
-    - record_calibration_views: {views: 30, seed: 1, average_s: 10, candidates: 8000, in_view_fraction: 0.6, out: views}
+    - record_calibration_views: {views: 30, seed: 1, average_s: 10, candidates: 8000, out: views}
     - solve_calibration: {views: "{views}"}

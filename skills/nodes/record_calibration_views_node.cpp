@@ -164,11 +164,22 @@ class RecordCalibrationViews final : public ArmAction {
     world::Robot& robot = ctx_.robot();
     const double now = robot.now();
     if (phase_ == Phase::kMoving) {
-      const Status s = follow([this] {
-        return fmt::format("no progress to calibration pose {} ({:.3f} rad off)", next_,
-                           follower_.error_rad());
-      });
-      if (s != Status::kSuccess) return s;
+      switch (follower_.step(robot, now)) {
+        case Move::kMoving:
+          return Status::kRunning;
+        case Move::kStalled:
+          // A pose the arm as built does not reach (seen on build seed 1:
+          // 0.02 rad short, the cause not found): its view is dropped, the
+          // others still make the dataset (solve_calibration's min_views).
+          follower_.hold(robot);
+          context().log("warn", *this,
+                        fmt::format("no progress to calibration pose {} ({:.3f} rad off): view "
+                                    "dropped",
+                                    next_, follower_.error_rad()));
+          return next_pose();
+        case Move::kArrived:
+          break;
+      }
       begin_reading(now);
       return Status::kRunning;
     }
@@ -219,6 +230,11 @@ class RecordCalibrationViews final : public ArmAction {
           "warn", *this,
           fmt::format("pose {}: only {} board tags in view, view dropped", next_, v.board_tags));
     }
+    return next_pose();
+  }
+
+  // Moves on to the next pose of the plan, or ends with the views recorded.
+  Status next_pose() {
     if (next_ >= plan_.size()) {
       context().log("info", *this,
                     fmt::format("recorded {} views; camera rotation spread {:.1f} and {:.1f} deg "

@@ -9,11 +9,14 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "app/mission_run.hpp"
 #include "calibration/synthetic_dataset.hpp"
+#include "tests/support/dock6d_cli.hpp"
 #include "world/sim/camera_renderer.hpp"
 #include "world/sim/world_options.hpp"
 
@@ -34,11 +37,12 @@ struct BoardShot {
   Pose camera_T_board = Pose::Identity();
   cv::Mat image;
 
-  BoardShot(const Eigen::Vector2d& shift_m, double height_m) {
+  BoardShot(const Eigen::Vector2d& shift_m, double height_m,
+            std::vector<double> distortion = {-0.08, 0, 0, 0, 0}) {
     world = sim::load_world_options(std::string(DOCK6D_SOURCE_DIR) +
                                     "/missions/worlds/calibration_board.yaml");
     world.noise = sim::noise_profile(world, "hardware_like");
-    world.camera.distortion = {-0.08, 0, 0, 0, 0};
+    world.camera.distortion = std::move(distortion);
     board = *tools::calibration_board(world);
     const sim::CalibrationBoardOptions& b = *world.calibration_board;
     const Pose board_in_table = sim::board_in_table(b);
@@ -120,6 +124,52 @@ TEST(BoardDetection, TagsCutByTheImageBorderAreDropped) {
   for (const auto& t : kept.tags)
     for (const auto& p : t.px) EXPECT_FALSE(near_border(p)) << "tag " << t.tag_id;
   EXPECT_LT(worst_corner_error_px(kept, truth), 0.6);  // 0.4 px: blur and noise
+}
+
+// The mean of each corner's error along the ray from the principal point
+// (positive: outward), over the corners at least `from_px` from it.
+double mean_outward_error_px(const BoardView& seen, const BoardView& truth,
+                             const world::CameraIntrinsics& k, double from_px) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& t : seen.tags)
+    for (const auto& u : truth.tags)
+      if (u.tag_id == t.tag_id)
+        for (int c = 0; c < 4; ++c) {
+          const Eigen::Vector2d r = u.px[c] - Eigen::Vector2d(k.cx, k.cy);
+          if (r.norm() < from_px) continue;
+          sum += (t.px[c] - u.px[c]).dot(r.normalized());
+          ++n;
+        }
+  EXPECT_GT(n, 8);
+  return sum / std::max(1, n);
+}
+
+TEST(BoardDetection, OnTheUndistortedImageTheCornersAreNotPushedOutward) {
+  // The board seen off-centre through a barrel lens (k1 -0.12): the tags
+  // away from the centre are bent, and the detector's straight-line fit
+  // puts their corners outward; found again in the image undistorted with
+  // the lens, they are where the lens puts them.
+  const BoardShot s(Eigen::Vector2d(0.03, 0.02), 0.30, {-0.12, 0, 0, 0, 0});
+  const BoardView truth = project_board(s.board, s.camera, s.camera_T_board, 0, true);
+  const std::filesystem::path dir = testing::scratch_path("board_detection", "undistorted");
+  std::filesystem::create_directories(dir);
+  const std::string image = (dir / "view_000.png").string();
+  ASSERT_TRUE(cv::imwrite(image, s.image));
+  Dataset d;
+  d.board = s.board;
+  d.camera = s.camera;
+  d.poses.push_back({.image = "view_000.png", .image_path = image});
+  const BoardObservations as_seen = detect_board(d);
+  const BoardObservations undistorted = detect_board_undistorted(d, s.camera);
+  ASSERT_EQ(as_seen.views.size(), 1u);
+  ASSERT_EQ(undistorted.views.size(), 1u);
+  EXPECT_GE(undistorted.views[0].tags.size(), as_seen.views[0].tags.size() - 1);
+  const double before = mean_outward_error_px(as_seen.views[0], truth, s.camera, 200);
+  const double after = mean_outward_error_px(undistorted.views[0], truth, s.camera, 200);
+  EXPECT_GT(before, 0.1);
+  EXPECT_LT(std::abs(after), 0.5 * before);
+  EXPECT_LT(worst_corner_error_px(undistorted.views[0], truth), 0.6);
 }
 
 }  // namespace
