@@ -59,6 +59,7 @@ class RecordCalibrationViews final : public ArmAction {
     double average_s = 1.5;
     double speed_rad_s = 0.3;
     double stall_s = 4.0;
+    double pose_timeout_s = 60;
   };
 
   static Declaration<RecordCalibrationViews> declare() {
@@ -126,6 +127,9 @@ class RecordCalibrationViews final : public ArmAction {
         .param("speed_rad_s", &O::speed_rad_s, "joint speed (largest joint)", above(0))
         .param("stall_s", &O::stall_s, "fail with arm_stalled after this long without progress",
                above(0))
+        .param("pose_timeout_s", &O::pose_timeout_s,
+               "a pose not reached and read this long after the move to it began drops its view",
+               above(0))
         .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
         .output<CalibrationViews>("out", "the blackboard entry for the recorded views")
         .returns({codes::kTargetLost, codes::kIkUnreachable, codes::kArmStalled});
@@ -156,6 +160,7 @@ class RecordCalibrationViews final : public ArmAction {
     plan_.clear();
     next_ = 0;
     surveyed_ = false;
+    pose_deadline_s_ = std::numeric_limits<double>::infinity();
     begin_reading(robot.now());
     return Status::kRunning;
   }
@@ -163,6 +168,15 @@ class RecordCalibrationViews final : public ArmAction {
   Status on_running() override {
     world::Robot& robot = ctx_.robot();
     const double now = robot.now();
+    if (surveyed_ && now > pose_deadline_s_) {
+      // Neither reached nor read in time (build seed 4 stood still at a pose
+      // for 430 s, the cause not found): the view is dropped.
+      follower_.hold(robot);
+      context().log("warn", *this,
+                    fmt::format("calibration pose {} not {} within {:.0f} s: view dropped", next_,
+                                phase_ == Phase::kMoving ? "reached" : "read", o_.pose_timeout_s));
+      return next_pose();
+    }
     if (phase_ == Phase::kMoving) {
       switch (follower_.step(robot, now)) {
         case Move::kMoving:
@@ -244,6 +258,7 @@ class RecordCalibrationViews final : public ArmAction {
       out_.set(result_);
       return Status::kSuccess;
     }
+    pose_deadline_s_ = ctx_.robot().now() + o_.pose_timeout_s;
     follower_.start(
         plan_[next_++],
         {.speed_rad_s = o_.speed_rad_s, .position_tol_rad = 0.008, .stall_s = o_.stall_s},
@@ -469,6 +484,7 @@ class RecordCalibrationViews final : public ArmAction {
   bool surveyed_ = false;
   Phase phase_ = Phase::kSettling;
   double settled_at_s_ = 0;
+  double pose_deadline_s_ = std::numeric_limits<double>::infinity();
   Eigen::VectorXd joint_sum_;
   int samples_ = 0;
   world::CameraFrame frame_;

@@ -125,15 +125,19 @@ TEST_F(CalibrateMission, RecoversTheDrawnBuild) {
     EXPECT_TRUE(fs::exists(*out_ / "dataset" / f)) << f;
   const Figures f = compare(*out_, "calibration");
   EXPECT_EQ(f.held, (std::vector<int>{0, 2, 3, 5}));  // calibration/README.md, what the solve holds
-  // What it reaches with the servos' gear play (0.5 deg; docs/results.md):
-  // every joint reached against its load, so the side of each joint's play
-  // is known (0.045 deg, 0.76 mm, rolls 0.046 deg, 0.22 px on this build;
-  // with the fixed approach from below 0.6 deg, 2.7 mm, 0.7 deg, 1.05 px).
-  EXPECT_LT(f.mount_deg, 0.15);
+  // The issue's targets, with the servos' gear play (0.5 deg) and the
+  // encoders' noise (docs/results.md, tenth session: 0.040 deg, 0.10 mm,
+  // rolls 0.024 deg, connection 0.18 mm 0.014 deg, 0.11 px on this build).
+  // Before the border check, the re-detection on undistorted images, the
+  // load-sign check of the poses and the longer encoder averaging: 0.045
+  // deg, 0.76 mm, 0.046 deg, 0.21 mm 0.084 deg, 0.22 px.
+  EXPECT_LT(f.mount_deg, 0.1);
   EXPECT_LT(f.mount_deg, 0.5 * f.nominal_mount_deg);
-  EXPECT_LT(f.mount_mm, 1.5);
-  EXPECT_LT(f.offset_deg, 0.15);
-  EXPECT_LT(f.rms_px, 0.4);
+  EXPECT_LT(f.mount_mm, 0.5);
+  EXPECT_LT(f.offset_deg, 0.1);
+  EXPECT_LT(f.connection_deg, 0.2);
+  EXPECT_LT(f.connection_mm, 0.3);
+  EXPECT_LT(f.rms_px, 0.2);
 }
 
 TEST(CalibrateMissionWithoutGearPlay, MeetsTheIssueTargets) {
