@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/mission_run.hpp"
+#include "app/sim_calibration_dataset.hpp"
 #include "calibration/calibration_file.hpp"
 #include "calibration/camera_model.hpp"
 #include "calibration/synthetic_dataset.hpp"
@@ -60,6 +61,31 @@ world::BuildTruth build_truth(const std::string& profile) {
   w.noise = world::sim::noise_profile(w, profile);
   w.build_seed = kBuildSeed;
   return world::sim::SimWorld::create(w)->build_truth();
+}
+
+// The same figures from `dock6d calibrate check`'s evaluator
+// (check_calibration_against_build), which with the dataset also folds the
+// half play of a joint that rested on one side in every view into its
+// offset: what the gear-play row needs (compare() leaves that out, which
+// shows a held pitch joint's one-sided play as connection error: 0.47 deg
+// on this build).
+Figures check(const fs::path& out, const std::string& row) {
+  tools::BuildCheckOptions o;
+  o.world = source("missions/worlds/calibration_board.yaml");
+  o.noise = "hardware_built";
+  o.build_seed = kBuildSeed;
+  o.calibration = (out / "calibration.yaml").string();
+  o.data = (out / "dataset").string();
+  const tools::BuildCheck c = tools::check_calibration_against_build(o);
+  Figures f{c.mount_deg,      c.mount_mm,           c.nominal_mount_deg,
+            c.offset_max_deg, c.connection_max_deg, c.connection_max_mm,
+            c.rms_px,         c.held_joints};
+  std::cout << fmt::format(
+      "{}, build seed {} (calibrate check): camera mount {:.3f} deg {:.3f} mm, worst joint "
+      "offset {:.3f} deg, connection {:.3f} deg {:.3f} mm, rms {:.3f} px\n",
+      row, kBuildSeed, f.mount_deg, f.mount_mm, f.offset_deg, f.connection_deg, f.connection_mm,
+      f.rms_px);
+  return f;
 }
 
 Figures compare(const fs::path& out, const std::string& row) {
@@ -123,7 +149,7 @@ TEST_F(CalibrateMission, RecoversTheDrawnBuild) {
   for (const char* f :
        {"camera.yaml", "board.yaml", "poses.yaml", "rig.yaml", "gear_play.yaml", "view_000.png"})
     EXPECT_TRUE(fs::exists(*out_ / "dataset" / f)) << f;
-  const Figures f = compare(*out_, "calibration");
+  const Figures f = check(*out_, "calibration");
   EXPECT_EQ(f.held, (std::vector<int>{0, 2, 3, 5}));  // calibration/README.md, what the solve holds
   // The issue's targets, with the servos' gear play (0.5 deg) and the
   // encoders' noise (docs/results.md, tenth session: 0.040 deg, 0.10 mm,
@@ -145,16 +171,16 @@ TEST(CalibrateMissionWithoutGearPlay, MeetsTheIssueTargets) {
   const fs::path out = testing::scratch_path("calibrate_mission", "no_gear_play");
   ASSERT_EQ(run_calibration("no-gear-play", out), 0) << testing::read_text(out / "summary.json");
   const Figures f = compare(out, "no-gear-play");
-  EXPECT_LT(f.mount_deg, 0.15);
-  // The recorder does not know the servos have no play: the solve estimates
-  // a half play for every joint whose load changes sign (prior 0.5 deg),
-  // which costs the mount's translation some precision (1.03 mm, 0.78 mm
-  // with the fixed approach from below).
-  EXPECT_LT(f.mount_mm, 1.3);
-  EXPECT_LT(f.offset_deg, 0.15);
+  // The issue's targets (0.014 deg, 0.42 mm, 0.007 deg, connection 0.024
+  // deg 0.23 mm, 0.11 px). The recorder does not know the servos have no
+  // play: the solve estimates a half play for every joint whose load
+  // changes sign (prior 0.5 deg).
+  EXPECT_LT(f.mount_deg, 0.1);
+  EXPECT_LT(f.mount_mm, 0.5);
+  EXPECT_LT(f.offset_deg, 0.1);
   EXPECT_LT(f.connection_deg, 0.2);
-  EXPECT_LT(f.connection_mm, 0.6);
-  EXPECT_LT(f.rms_px, 0.8);
+  EXPECT_LT(f.connection_mm, 0.3);
+  EXPECT_LT(f.rms_px, 0.2);
 }
 
 TEST_F(CalibrateMission, DatasetResolvesOfflineToTheSameResult) {
