@@ -54,9 +54,12 @@ class RecordCalibrationViews final : public ArmAction {
     double settle_s = 2.0;
     double approach_rad = 0.03;
     bool approach_against_load = true;
+    double load_sign_margin_rad = 0.035;
+    double unloaded_torque_nm = 0.005;
     double average_s = 1.5;
     double speed_rad_s = 0.3;
     double stall_s = 4.0;
+    double pose_timeout_s = 60;
   };
 
   static Declaration<RecordCalibrationViews> declare() {
@@ -109,10 +112,23 @@ class RecordCalibrationViews final : public ArmAction {
                "masses) instead of from below: the motor lifts the link onto the flank the "
                "load then rests it on, so every joint's side of its play is its load's, "
                "however small the load")
+        .param("load_sign_margin_rad", &O::load_sign_margin_rad,
+               "with approach_against_load, keep only poses at which every joint's gravity load "
+               "keeps its sign (or stays below unloaded_torque_nm) with every joint this far off "
+               "its reported angle (the build's zero offsets: the solve takes the sides of the "
+               "gear play from the nominal chain at the reported angles)",
+               at_least(0))
+        .param("unloaded_torque_nm", &O::unloaded_torque_nm,
+               "a joint load whose sign is not sure must stay below this (well below the bearing "
+               "friction, so the link stays on the side the approach left it on)",
+               at_least(0))
         .param("average_s", &O::average_s,
                "average the encoders this long (every tick) while the arm stands", at_least(0))
         .param("speed_rad_s", &O::speed_rad_s, "joint speed (largest joint)", above(0))
         .param("stall_s", &O::stall_s, "fail with arm_stalled after this long without progress",
+               above(0))
+        .param("pose_timeout_s", &O::pose_timeout_s,
+               "a pose not reached and read this long after the move to it began drops its view",
                above(0))
         .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
         .output<CalibrationViews>("out", "the blackboard entry for the recorded views")
@@ -144,6 +160,7 @@ class RecordCalibrationViews final : public ArmAction {
     plan_.clear();
     next_ = 0;
     surveyed_ = false;
+    pose_deadline_s_ = std::numeric_limits<double>::infinity();
     begin_reading(robot.now());
     return Status::kRunning;
   }
@@ -151,12 +168,32 @@ class RecordCalibrationViews final : public ArmAction {
   Status on_running() override {
     world::Robot& robot = ctx_.robot();
     const double now = robot.now();
+    if (surveyed_ && now > pose_deadline_s_) {
+      // Neither reached nor read in time (build seed 4 stood still at a pose
+      // for 430 s, the cause not found): the view is dropped.
+      follower_.hold(robot);
+      context().log("warn", *this,
+                    fmt::format("calibration pose {} not {} within {:.0f} s: view dropped", next_,
+                                phase_ == Phase::kMoving ? "reached" : "read", o_.pose_timeout_s));
+      return next_pose();
+    }
     if (phase_ == Phase::kMoving) {
-      const Status s = follow([this] {
-        return fmt::format("no progress to calibration pose {} ({:.3f} rad off)", next_,
-                           follower_.error_rad());
-      });
-      if (s != Status::kSuccess) return s;
+      switch (follower_.step(robot, now)) {
+        case Move::kMoving:
+          return Status::kRunning;
+        case Move::kStalled:
+          // A pose the arm as built does not reach (seen on build seed 1:
+          // 0.02 rad short, the cause not found): its view is dropped, the
+          // others still make the dataset (solve_calibration's min_views).
+          follower_.hold(robot);
+          context().log("warn", *this,
+                        fmt::format("no progress to calibration pose {} ({:.3f} rad off): view "
+                                    "dropped",
+                                    next_, follower_.error_rad()));
+          return next_pose();
+        case Move::kArrived:
+          break;
+      }
       begin_reading(now);
       return Status::kRunning;
     }
@@ -207,6 +244,11 @@ class RecordCalibrationViews final : public ArmAction {
           "warn", *this,
           fmt::format("pose {}: only {} board tags in view, view dropped", next_, v.board_tags));
     }
+    return next_pose();
+  }
+
+  // Moves on to the next pose of the plan, or ends with the views recorded.
+  Status next_pose() {
     if (next_ >= plan_.size()) {
       context().log("info", *this,
                     fmt::format("recorded {} views; camera rotation spread {:.1f} and {:.1f} deg "
@@ -216,6 +258,7 @@ class RecordCalibrationViews final : public ArmAction {
       out_.set(result_);
       return Status::kSuccess;
     }
+    pose_deadline_s_ = ctx_.robot().now() + o_.pose_timeout_s;
     follower_.start(
         plan_[next_++],
         {.speed_rad_s = o_.speed_rad_s, .position_tol_rad = 0.008, .stall_s = o_.stall_s},
@@ -266,8 +309,10 @@ class RecordCalibrationViews final : public ArmAction {
         if ((kin.frame(q, r).translation() - b.point).dot(b.up) < o_.clearance_m) return false;
       return true;
     };
+    const world::model::Chain& chain = ctx_.robot().chain();
     const auto usable = [&](const Eigen::VectorXd& q) {
       if (!kin.within_limits(q) || !clear(q)) return false;
+      if (o_.approach_against_load && !load_sides_sure(kin, chain, q)) return false;
       const Pose cam = kin.camera(q);
       if (cam.linear().col(2).dot(-b.up) < std::cos(o_.max_tilt_deg * kDeg)) return false;
       const Pose inv = cam.inverse();
@@ -388,6 +433,32 @@ class RecordCalibrationViews final : public ArmAction {
     return q + o_.approach_rad * side;
   }
 
+  // True if every joint's side of its gear play is what the solve will take
+  // it to be (the sign of its load on the nominal chain at q) on the robot
+  // as built: the load keeps its sign with the joints up to
+  // load_sign_margin_rad off q (to first order, each joint's sensitivity
+  // summed), or is too small to move the link off the flank the approach
+  // left it on. A load near zero whose sign a build error can turn would
+  // leave the link on either flank: a 0.48 deg error of that joint in that
+  // view (a roll joint at 0.001 N m nominal, 0.012 N m as built, seen in the
+  // sim on build seed 6).
+  bool load_sides_sure(const ChainKinematics& kin, const world::model::Chain& chain,
+                       const Eigen::VectorXd& q) const {
+    const Eigen::VectorXd tau = docking::gravity_torques(kin, chain, q);
+    Eigen::VectorXd spread = Eigen::VectorXd::Zero(q.size());
+    constexpr double kStep = 1e-4;
+    for (int i = 0; i < q.size(); ++i) {
+      Eigen::VectorXd qi = q;
+      qi[i] += kStep;
+      spread += ((docking::gravity_torques(kin, chain, qi) - tau) / kStep).cwiseAbs() *
+                o_.load_sign_margin_rad;
+    }
+    for (int j = 0; j < q.size(); ++j)
+      if (std::abs(tau[j]) <= spread[j] && std::abs(tau[j]) + spread[j] > o_.unloaded_torque_nm)
+        return false;
+    return true;
+  }
+
   // Appends the straight joint line from `from` (excluded) to `to`, a
   // waypoint every 0.05 rad of the largest joint; false if a waypoint is
   // not `clear`.
@@ -413,6 +484,7 @@ class RecordCalibrationViews final : public ArmAction {
   bool surveyed_ = false;
   Phase phase_ = Phase::kSettling;
   double settled_at_s_ = 0;
+  double pose_deadline_s_ = std::numeric_limits<double>::infinity();
   Eigen::VectorXd joint_sum_;
   int samples_ = 0;
   world::CameraFrame frame_;
