@@ -111,6 +111,30 @@ DockError dock_error(const world::TruthSnapshot& truth) {
   return e;
 }
 
+std::vector<std::pair<std::string, double>> Verdict::phase_times_s() const {
+  std::vector<std::pair<std::string, double>> phases;
+  double from = 0;
+  for (std::size_t k = 0; k <= aggregate_times_s.size(); ++k) {
+    const bool done = k < aggregate_times_s.size();
+    const double until = done ? aggregate_times_s[k] : last_time_s;
+    // The last latch of this phase (retries may latch and release before it).
+    double latch = -1;
+    for (double t : latch_times_s)
+      if (t >= from && t <= until) latch = t;
+    const std::string n = std::to_string(k + 1);
+    if (!done && k > 0 && latch < 0) {
+      phases.emplace_back("after_last_aggregate", last_time_s - from);
+      break;
+    }
+    if (latch < 0) break;  // the first module never latched
+    phases.emplace_back("search_dock_" + n, latch - from);
+    if (!done) break;
+    phases.emplace_back("lift_aggregate_" + n, until - latch);
+    from = until;
+  }
+  return phases;
+}
+
 Evaluator::Evaluator(const world::GroundTruth& truth, EvaluatorOptions options)
     : truth_(truth), options_(options) {}
 
@@ -133,6 +157,14 @@ void Evaluator::observe() {
       v.dock_error_deg = e.angle_deg;
     }
   }
+  if (t.docked && !v.docked) v.latch_times_s.push_back(t.time_s);
+  if (v.start_dof == 0) v.start_dof = v.final_dof = t.arm_dof;
+  if (t.arm_dof > v.final_dof) {
+    v.modules_aggregated += 1;
+    v.aggregate_times_s.push_back(t.time_s);
+  }
+  v.final_dof = t.arm_dof;
+  v.last_time_s = t.time_s;
   v.docked = t.docked;
   const bool clear =
       t.docked && !t.target_on_table && t.target_height_m >= options_.lift_clearance_m;

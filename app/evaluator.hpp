@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "world/ground_truth.hpp"
@@ -34,6 +35,21 @@ struct Verdict {
   double time_docked_s = -1;  // first latch
   double time_lifted_s = -1;  // when the current lifted stretch began
   double max_height_m = 0;
+  // Aggregation: the arm's joints at the first observation and now, the
+  // modules it grew by, when each latch closed and when the arm grew.
+  int start_dof = 0;
+  int final_dof = 0;
+  int modules_aggregated = 0;
+  std::vector<double> latch_times_s;      // every latch (a missed latch released counts too)
+  std::vector<double> aggregate_times_s;  // each growth of the arm
+  double last_time_s = 0;                 // the last observation
+  // The time per phase, in order: for each module k (1, 2, ...) aggregated
+  // or still being docked, `search_dock_k` (from the previous aggregation,
+  // or the start, to the last latch before aggregation k) and
+  // `lift_aggregate_k` (that latch to aggregation k); then
+  // `after_last_aggregate` (the last aggregation to the end: the reach).
+  // A phase not reached is left out.
+  std::vector<std::pair<std::string, double>> phase_times_s() const;
   bool success() const { return docked && lifted; }
   // Empty on success; otherwise not_docked, toppled, not_lifted or not_held.
   std::string failure_reason() const;

@@ -79,6 +79,18 @@ void apply_scenario(world::sim::WorldOptions& opt, const ResolvedScenario& r,
   opt.target.on_wedge = r.on_wedge;
   if (r.on_wedge) opt.target.wedge_angle_deg = r.wedge_angle_deg;
   if (r.on_wedge && r.wedge_footprint_m.x() > 0) opt.target.wedge_footprint_m = r.wedge_footprint_m;
+  if (!r.targets.empty()) {
+    // The row's own list of target modules replaces the world's.
+    opt.target_module.tag_id = r.targets.front().tag_id;
+    opt.more_targets.clear();
+    for (std::size_t i = 1; i < r.targets.size(); ++i) {
+      world::sim::TargetEntry e;
+      e.tag_id = r.targets[i].tag_id;
+      e.placement.position_m = r.targets[i].placement.position_m;
+      e.placement.rpy_deg = r.targets[i].placement.rpy_deg;
+      opt.more_targets.push_back(e);
+    }
+  }
   opt.rig_start_deg = r.rig_start_deg;
   if (!r.arm_start_deg.empty()) opt.arm.initial_joints_deg = r.arm_start_deg;
   const NoiseSpec& n = r.scenario.noise;
@@ -524,6 +536,9 @@ void judge(RunSummary& summary, const MissionOutcome& outcome, const Verdict& v,
   summary.dock_error_mm = v.dock_error_mm;
   summary.dock_error_deg = v.dock_error_deg;
   summary.time_to_dock_s = v.time_docked_s;
+  summary.modules_aggregated = v.modules_aggregated;
+  summary.final_dof = v.final_dof;
+  summary.phase_times_s = v.phase_times_s();
   summary.interrupted = outcome.interrupted;
   if (outcome.status == exec::Status::kSuccess && (v.success() || !docks)) {
     summary.status = "success";

@@ -115,6 +115,11 @@ nlohmann::ordered_json summary_to_json(const RunSummary& s) {
   j["dock_error_mm"] = s.dock_error_mm;
   j["dock_error_deg"] = s.dock_error_deg;
   j["time_to_dock_s"] = s.time_to_dock_s;
+  j["modules_aggregated"] = s.modules_aggregated;
+  j["final_dof"] = s.final_dof;
+  nlohmann::ordered_json phases = nlohmann::ordered_json::object();
+  for (const auto& [k, v] : s.phase_times_s) phases[k] = v;
+  j["phase_times_s"] = phases;
   j["drawn_from"] = s.drawn_from;
   j["interrupted"] = s.interrupted;
   j["mission_file"] = s.mission_file;
@@ -182,6 +187,14 @@ RunSummary summary_from_json(const nlohmann::json& j) {
   num("dock_error_mm", &s.dock_error_mm);
   num("dock_error_deg", &s.dock_error_deg);
   num("time_to_dock_s", &s.time_to_dock_s);
+  if (j.contains("modules_aggregated") && j["modules_aggregated"].is_number_integer())
+    s.modules_aggregated = j["modules_aggregated"].get<int>();
+  if (j.contains("final_dof") && j["final_dof"].is_number_integer())
+    s.final_dof = j["final_dof"].get<int>();
+  if (j.contains("phase_times_s") && j["phase_times_s"].is_object()) {
+    for (const auto& [k, v] : j["phase_times_s"].items())
+      if (v.is_number()) s.phase_times_s.emplace_back(k, v.get<double>());
+  }
   str("drawn_from", &s.drawn_from);
   flag("interrupted", &s.interrupted);
   str("mission_file", &s.mission_file);

@@ -34,6 +34,12 @@ struct RunSummary {
   double dock_error_mm = -1;  // -1: not measured
   double dock_error_deg = -1;
   double time_to_dock_s = -1;  // simulated time of the latch; -1: never latched
+  // Aggregation (docs/outputs.md): modules the arm grew by, its joints at the
+  // end, and the time per phase (Verdict::phase_times_s: search_dock_k,
+  // lift_aggregate_k, after_last_aggregate), simulated seconds.
+  int modules_aggregated = 0;
+  int final_dof = 0;
+  std::vector<std::pair<std::string, double>> phase_times_s;
   std::string drawn_from;      // C-4: the row the placement was drawn from
   bool interrupted = false;    // stopped by SIGINT/SIGTERM
   // How the run was made (docs/outputs.md): enough to make it again.

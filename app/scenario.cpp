@@ -175,6 +175,32 @@ void read_fields(const YAML::Node& m, const std::string& file, ErrorList& errors
   read([&] {
     if (const YAML::Node v = r.node("jitter")) read_jitter(v, file, errors, &s->jitter);
   });
+  read([&] {
+    const YAML::Node v = r.node("targets");
+    if (!v) return;
+    for (const char* key : {"target", "on_wedge", "wedge_angle_deg", "wedge_footprint_m",
+                            "random_from"})
+      if (r.has(key))
+        errors.add(file, key_node(m, key).Mark(),
+                   fmt::format("'{}' and 'targets' in one scenario (expected the placement and "
+                               "wedge keys in the 'targets' entries; no random_from with "
+                               "'targets')",
+                               key));
+    world::sim::TargetPlacement defaults;
+    defaults.wedge_angle_deg = s->wedge_angle_deg;
+    const std::vector<world::sim::TargetEntry> list =
+        world::sim::target_list_from_yaml(v, file, defaults);
+    s->targets.clear();
+    for (const auto& e : list)
+      s->targets.push_back({e.tag_id, {e.placement.position_m, e.placement.rpy_deg}});
+    const world::sim::TargetPlacement& first = list.front().placement;
+    s->target = s->targets.front().placement;
+    s->on_wedge = first.on_wedge;
+    if (first.on_wedge) {
+      s->wedge_angle_deg = first.wedge_angle_deg;
+      s->wedge_footprint_m = first.wedge_footprint_m;
+    }
+  });
   for (const auto& e : r.unknown_keys()) errors.add(e);
 }
 
@@ -366,6 +392,8 @@ ResolvedScenario resolve_scenario(const ScenarioFile& file, const Scenario& scen
   r.arm_start_deg = scenario.arm_start_deg;
   if (scenario.random_from.empty()) {
     apply_jitter(scenario.jitter, seed, &r);
+    r.targets = scenario.targets;
+    if (!r.targets.empty()) r.targets.front().placement = r.target;
     return r;
   }
 

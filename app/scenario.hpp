@@ -27,6 +27,13 @@
 //         # and y, turned within +-yaw_deg about the vertical (a wedge with it),
 //         # the rig started within +-rig_start_deg of rig_start_deg (default:
 //         # no jitter, the placement as written)
+//     - name: two modules
+//       category: twice
+//       targets:                  # several target modules, each with its own tag id (unique)
+//         - {tag_id: 0, position_m: [0.5, 0.0, 0.0]}   # the first: as `target` (jitter moves it)
+//         - {tag_id: 1, position_m: [0.37, -0.34, 0.0], rpy_deg: [0, 0, -43]}
+//         # (not with `target`, `on_wedge` or `random_from` in the same row; the wedge keys go
+//         # in the first entry; two footprints must not overlap)
 //
 // A `defaults:` mapping at the top level gives values for keys a scenario
 // leaves out. Every problem in a file is reported, each as
@@ -62,6 +69,13 @@ struct NoiseSpec {
   std::map<std::string, double> terms;  // overrides of the profile's terms
 };
 
+// One module of a `targets:` list: its tag and its placement (the first may
+// stand on a wedge: Scenario::on_wedge and the wedge keys say so).
+struct ScenarioTarget {
+  int tag_id = 0;
+  TargetPlacement placement;
+};
+
 // Placement variation: half-widths of uniform draws made per seed (zero: none).
 struct PlacementJitter {
   double position_m = 0.0;     // target x and y, each within +-position_m
@@ -91,6 +105,10 @@ struct Scenario {
   double random_rig_offset_min_deg = 40.0;
   double random_rig_offset_max_deg = 320.0;
   PlacementJitter jitter;
+  // A `targets:` list (a world of several target modules): [0] is also
+  // `target` (and the wedge keys); empty: the world's targets, the first
+  // moved to `target`.
+  std::vector<ScenarioTarget> targets;
 
   std::string file;  // where it came from, for messages
   int line = 0;
@@ -114,6 +132,9 @@ struct ResolvedScenario {
   double rig_start_deg = 0.0;
   std::vector<double> arm_start_deg;  // empty: the world's
   std::uint64_t seed = 1;
+  // The row's `targets:` list with [0] at `target` (jitter moves only the
+  // first); empty: the world's.
+  std::vector<ScenarioTarget> targets;
 };
 
 // Loads and checks a scenario file. Throws ScenarioError listing every

@@ -43,6 +43,15 @@ const std::optional<vision::TagDetection>& Perception::tag() {
   return tag_;
 }
 
+void Perception::set_tag_id(int tag_id) {
+  vision::TagDetectorOptions o = tag_detector_.options();
+  o.expected_tag_id = tag_id;
+  tag_detector_ = vision::TagDetector(o, intrinsics_);
+  tag_sequence_ = 0;
+  tag_.reset();
+  tag_why_not_.clear();
+}
+
 void SkillContext::bind(world::Robot& robot, const TargetModuleInfo& target,
                         const vision::BlobTrackerOptions& blob_options) {
   robot_ = &robot;

@@ -48,6 +48,9 @@ class Perception {
   // The tag in the newest frame, detected at the first call for that frame.
   const std::optional<vision::TagDetection>& tag();
   const std::string& tag_why_not() const { return tag_why_not_; }
+  // Looks for another tag from now on (a world of several targets, each
+  // module with its own tag); the next tag() detects afresh.
+  void set_tag_id(int tag_id);
   const world::CameraIntrinsics& intrinsics() const { return intrinsics_; }
 
  private:
@@ -84,8 +87,17 @@ class SkillContext {
     return *perception_;
   }
   const TargetModuleInfo& target() const { return target_; }
+  // Makes the module with this tag the target from now on (select_target):
+  // the same data sheet, another tag id.
+  void select_target(int tag_id) {
+    target_.tag_id = tag_id;
+    perception().set_tag_id(tag_id);
+  }
   // The joints at the start of the run (the search pose), for `stow`.
   const Eigen::VectorXd& start_joints() const { return start_joints_; }
+  // A grown arm's search pose (aggregate's search_pose_deg): where `stow`
+  // returns to from now on.
+  void set_start_joints(const Eigen::VectorXd& q) { start_joints_ = q; }
   // The last blob error E seen by a centring or search node (telemetry).
   double last_blob_error_px = std::numeric_limits<double>::infinity();
 

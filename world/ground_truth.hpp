@@ -21,6 +21,8 @@ struct TruthSnapshot {
   bool target_on_table = true;  // the target touches the table (or wedge)
   double target_height_m = 0;   // lowest point of the target above the table
   bool target_toppled = false;  // knocked over or off its wedge
+  int arm_modules = 0;          // modules in the arm now (it grows by each aggregation)
+  int arm_dof = 0;              // its joints
 };
 
 // The drawn build of the robot (its build errors, see NoiseProfile's

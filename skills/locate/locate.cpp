@@ -20,7 +20,14 @@ Pose target_dock_in_base(const world::kinematics::ChainKinematics& kin, const Ei
     throw std::invalid_argument("target_dock_in_base: joint vector has " +
                                 std::to_string(q.size()) + " entries, the chain has " +
                                 std::to_string(kin.dof()) + " joints");
-  return target_dock_in_base(kin.end_dock(q), camera_in_end_dock, tag_in_camera, dock_in_tag);
+  // The camera stays on the module it is bolted to when the arm grows: its
+  // dock, not the grown arm's end dock.
+  const world::kinematics::FrameRef cam = kin.camera_ref();
+  if (cam.joint == kin.end_dock_ref().joint)
+    return target_dock_in_base(kin.end_dock(q), camera_in_end_dock, tag_in_camera, dock_in_tag);
+  const world::kinematics::FrameRef cam_dock{cam.joint, cam.offset * camera_in_end_dock.inverse()};
+  return target_dock_in_base(kin.frame(q, cam_dock), camera_in_end_dock, tag_in_camera,
+                             dock_in_tag);
 }
 
 bool PoseAverageOptions::IsValid(std::string* error) const {

@@ -29,6 +29,8 @@ class Aggregate final : public ArmAction {
     double speed_rad_s = 0.3;
     bool move = true;
     bool balance_wheel = true;
+    std::vector<double> search_pose_deg = {};
+    double search_pose_speed_rad_s = 0.3;
   };
 
   // The node type: its parameters, with Options{} as their defaults, their
@@ -46,6 +48,12 @@ class Aggregate final : public ArmAction {
             .param("speed_rad_s", &O::speed_rad_s, "joint speed", above(0))
             .param("move", &O::move, "false: only aggregate")
             .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
+            .param("search_pose_deg", &O::search_pose_deg,
+                   "instead of the reach: the grown arm's joint angles to go to (one per joint "
+                   "of the grown arm), its search pose for the next module; `stow` returns "
+                   "there from then on (empty: the reach)")
+            .param("search_pose_speed_rad_s", &O::search_pose_speed_rad_s,
+                   "joint speed on the way to search_pose_deg", above(0))
             .returns({codes::kAggregateFailed, codes::kIkUnreachable, codes::kLiftFailed,
                       codes::kArmStalled});
     return d;
@@ -83,7 +91,12 @@ class Aggregate final : public ArmAction {
     const world::model::Chain& after = robot.chain();
     context().log("info", *this,
                   fmt::format("aggregated: {} -> {} DOF", before.dof(), after.dof()));
+    // A module carried and another docked later (a world of several
+    // targets): the end dock is free again after the aggregation; only a
+    // module still latched can come off while the arm moves.
+    latched_after_ = robot.dock_status().latched;
     if (!o_.move) return Status::kSuccess;
+    if (!o_.search_pose_deg.empty()) return start_search_pose(after);
     const ChainKinematics& kin = kin_.get(after);
     auto solver = plan::make_ik_solver("fast", kin);
     const Eigen::VectorXd q = robot.joint_positions();
@@ -135,7 +148,7 @@ class Aggregate final : public ArmAction {
   Status on_running() override {
     begin_tick();
     world::Robot& robot = ctx_.robot();
-    if (!robot.dock_status().latched)
+    if (latched_after_ && !robot.dock_status().latched)
       return fail(codes::kLiftFailed, "the module came off while reaching");
     return follow([this] {
       return fmt::format("the longer arm stalled on its way ({:.3f} rad off, joint {})",
@@ -143,8 +156,37 @@ class Aggregate final : public ArmAction {
     });
   }
 
+  // A straight joint-space line to search_pose_deg (a waypoint every
+  // 0.05 rad of the joint that turns most); the pose becomes the home
+  // `stow` returns to.
+  Status start_search_pose(const world::model::Chain& after) {
+    world::Robot& robot = ctx_.robot();
+    if (static_cast<int>(o_.search_pose_deg.size()) != after.dof())
+      return fail(codes::kIkUnreachable,
+                  fmt::format("search_pose_deg has {} angles, the grown arm {} joints",
+                              o_.search_pose_deg.size(), after.dof()));
+    const ChainKinematics& kin = kin_.get(after);
+    Eigen::VectorXd goal(after.dof());
+    for (int i = 0; i < after.dof(); ++i)
+      goal[i] = o_.search_pose_deg[static_cast<std::size_t>(i)] * M_PI / 180;
+    if (!kin.within_limits(goal))
+      return fail(codes::kIkUnreachable, "search_pose_deg is outside the joint limits");
+    const Eigen::VectorXd q = robot.joint_positions();
+    const int n =
+        std::max(4, static_cast<int>(std::ceil((goal - q).cwiseAbs().maxCoeff() / 0.05)));
+    std::vector<Eigen::VectorXd> waypoints;
+    for (int i = 1; i <= n; ++i) waypoints.push_back(q + (goal - q) * (static_cast<double>(i) / n));
+    ctx_.set_start_joints(goal);
+    context().log("info", *this,
+                  fmt::format("to the {}-DOF arm's search pose ({} waypoints)", after.dof(), n));
+    follower_.start(std::move(waypoints), {.speed_rad_s = o_.search_pose_speed_rad_s},
+                    robot.now());
+    return Status::kRunning;
+  }
+
   const Options o_;
   Pose reach_ = Pose::Identity();
+  bool latched_after_ = true;
 };
 }  // namespace
 

@@ -21,6 +21,7 @@ const NodeDeclaration& lift_node();
 const NodeDeclaration& aggregate_node();
 const NodeDeclaration& stow_node();
 const NodeDeclaration& record_calibration_views_node();
+const NodeDeclaration& select_target_node();
 
 // All of the above.
 std::vector<const NodeDeclaration*> all_nodes();

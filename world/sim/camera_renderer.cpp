@@ -31,7 +31,9 @@ struct Poly {
   int n = 0;
   cv::Scalar color;
   double depth = 0;
-  int decal = -1;  // -1 plain, 0 tag, 1 marker, 2 + i board tag i
+  // -1 plain, 0 tag, 1 marker, 2 + i board tag i; another target i's
+  // (Scene::more_targets) marker -2 - 2i, tag -3 - 2i.
+  int decal = -1;
 };
 
 cv::Scalar shade(const cv::Vec3b& c, const Eigen::Vector3d& normal_table) {
@@ -178,13 +180,16 @@ void draw_tag(const Poly& poly, const std::vector<cv::Mat>& mips, const PinholeM
 
 }  // namespace
 
-SceneRenderer::SceneRenderer(int tag_id, const std::vector<int>& board_tag_ids) {
+SceneRenderer::SceneRenderer(int tag_id, const std::vector<int>& board_tag_ids,
+                             const std::vector<int>& more_target_tag_ids)
+    : tag_id_(tag_id) {
   apriltag_family_t* fam = tag36h11_create();
   const auto in_family = [fam](int id) {
     return id >= 0 && static_cast<std::uint32_t>(id) < fam->ncodes;
   };
   bool ok = in_family(tag_id);
   for (int id : board_tag_ids) ok = ok && in_family(id);
+  for (int id : more_target_tag_ids) ok = ok && in_family(id);
   if (!ok) {
     tag36h11_destroy(fam);
     throw std::invalid_argument("tag id out of range for tag36h11");
@@ -193,6 +198,8 @@ SceneRenderer::SceneRenderer(int tag_id, const std::vector<int>& board_tag_ids) 
   tag_mips_ = tag_mip_levels(fam, tag_id, 128, &cells_);
   int cells = cells_;
   for (int id : board_tag_ids) board_mips_.emplace_back(id, tag_mip_levels(fam, id, 32, &cells));
+  for (int id : more_target_tag_ids)
+    target_mips_.emplace_back(id, tag_mip_levels(fam, id, 128, &cells));
   tag36h11_destroy(fam);
 }
 
@@ -240,6 +247,8 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
   // Depth of the face the decals lie on (the face most aligned with them).
   double decal_depth = std::numeric_limits<double>::quiet_NaN();
   const Eigen::Vector3d decal_normal = -scene.tag.pose.linear().col(2);
+  std::vector<double> more_depth(scene.more_targets.size(),
+                                 std::numeric_limits<double>::quiet_NaN());
   for (std::size_t bi = 0; bi < scene.boxes.size(); ++bi) {
     const auto& box = scene.boxes[bi];
     Eigen::Vector3d corners[8];
@@ -260,6 +269,12 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
       if (static_cast<int>(bi) == scene.decal_box && polys.size() > before &&
           n.dot(decal_normal) > 0.9)
         decal_depth = polys.back().depth;
+      for (std::size_t ti = 0; ti < scene.more_targets.size(); ++ti) {
+        const SceneTargetDecals& t = scene.more_targets[ti];
+        if (static_cast<int>(bi) == t.box && polys.size() > before &&
+            n.dot(-t.tag.pose.linear().col(2)) > 0.9)
+          more_depth[ti] = polys.back().depth;
+      }
     }
   }
   if (scene.wedge_vertices.size() == 6) {
@@ -306,6 +321,31 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
                cv::Scalar(255, 255, 255), 0, bias);
     }
   }
+  // The other targets' decals, each after its own top face.
+  for (std::size_t ti = 0; ti < scene.more_targets.size(); ++ti) {
+    const SceneTargetDecals& t = scene.more_targets[ti];
+    const int code = -2 - 2 * static_cast<int>(ti);
+    const double bias = 0.004;
+    const double am = 0.5 * t.marker.size_m;
+    const Eigen::Vector3d qm[4] = {
+        t.marker.pose * Eigen::Vector3d(-am, -am, 0), t.marker.pose * Eigen::Vector3d(am, -am, 0),
+        t.marker.pose * Eigen::Vector3d(am, am, 0), t.marker.pose * Eigen::Vector3d(-am, am, 0)};
+    if (am > 0)
+      add_face(polys, cam_from_table, cam_pos, qm, 4, -(t.marker.pose.linear().col(2)),
+               kMarkerColor, code, bias);
+    const double at = 0.5 * t.tag.size_m * cells_ / (cells_ - 2);
+    const Eigen::Vector3d qt[4] = {
+        t.tag.pose * Eigen::Vector3d(-at, -at, 0), t.tag.pose * Eigen::Vector3d(at, -at, 0),
+        t.tag.pose * Eigen::Vector3d(at, at, 0), t.tag.pose * Eigen::Vector3d(-at, at, 0)};
+    add_face(polys, cam_from_table, cam_pos, qt, 4, -(t.tag.pose.linear().col(2)),
+             cv::Scalar(255, 255, 255), code - 1, bias);
+  }
+  for (auto& p : polys) {
+    if (p.decal > -2) continue;
+    const std::size_t ti = static_cast<std::size_t>((-p.decal - 2) / 2);
+    const bool tag = (-p.decal - 2) % 2 == 1;
+    if (!std::isnan(more_depth[ti])) p.depth = more_depth[ti] - (tag ? 2e-9 : 1e-9);
+  }
   if (!std::isnan(decal_depth)) {
     for (auto& p : polys) {
       if (p.decal == 1) {
@@ -319,12 +359,26 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
             [](const Poly& a, const Poly& b) { return a.depth > b.depth; });
 
   for (const Poly& poly : polys) {
+    if (poly.decal <= -3 && (-poly.decal - 2) % 2 == 1) {
+      bool in_front = true;
+      for (int i = 0; i < 4; ++i) in_front = in_front && poly.p[i].z() > near;
+      if (!in_front) continue;
+      const int id = scene.more_targets[static_cast<std::size_t>((-poly.decal - 2) / 2)].tag_id;
+      for (const auto& [tid, mips] : target_mips_)
+        if (tid == id) draw_tag(poly, mips, k, image);
+      continue;
+    }
     if (poly.decal == 0 || poly.decal >= 2) {
       bool in_front = true;
       for (int i = 0; i < 4; ++i) in_front = in_front && poly.p[i].z() > near;
       if (!in_front) continue;
       if (poly.decal == 0) {
-        draw_tag(poly, tag_mips_, k, image);
+        if (scene.tag_id < 0 || scene.tag_id == tag_id_) {
+          draw_tag(poly, tag_mips_, k, image);
+        } else {
+          for (const auto& [id, mips] : target_mips_)
+            if (id == scene.tag_id) draw_tag(poly, mips, k, image);
+        }
         continue;
       }
       const int id = scene.board_tags[static_cast<std::size_t>(poly.decal - 2)].id;
@@ -342,11 +396,12 @@ void SceneRenderer::render(const Scene& scene, const Eigen::Isometry3d& camera_i
 }
 
 CameraSensor::CameraSensor(const CameraOptions& camera, const NoiseProfile& noise, int tag_id,
-                           std::uint64_t seed, const std::vector<int>& board_tag_ids)
+                           std::uint64_t seed, const std::vector<int>& board_tag_ids,
+                           const std::vector<int>& more_target_tag_ids)
     : camera_(camera),
       noise_(noise),
       k_(pinhole(camera)),
-      renderer_(tag_id, board_tag_ids),
+      renderer_(tag_id, board_tag_ids, more_target_tag_ids),
       rng_(seed) {
   const cv::Size size(camera.width_px, camera.height_px);
   distorted_ = false;

@@ -28,7 +28,10 @@ class SceneRenderer {
  public:
   // `board_tag_ids`: the calibration board's tags (Scene::board_tags) it
   // can draw besides the target's tag.
-  explicit SceneRenderer(int tag_id, const std::vector<int>& board_tag_ids = {});
+  // `more_target_tag_ids`: the other targets' tags of a several-target
+  // world (Scene::more_targets, and Scene::tag_id once another is current).
+  explicit SceneRenderer(int tag_id, const std::vector<int>& board_tag_ids = {},
+                         const std::vector<int>& more_target_tag_ids = {});
   // `image` must be CV_8UC3 of the wanted size; (cx, cy) may be shifted for
   // a canvas larger than the sensor.
   void render(const Scene& scene, const Eigen::Isometry3d& camera_in_table, const PinholeModel& k,
@@ -36,11 +39,13 @@ class SceneRenderer {
   int tag_texture_cells() const { return cells_; }
 
  private:
+  int tag_id_ = 0;
   int cells_ = 10;                 // tag36h11 with its white border: 10 x 10
   std::vector<cv::Mat> tag_mips_;  // BGR, cells * 2^k pixels square, largest first
   // The board's tags: id and mips (up to 32 px a cell: board tags are seen
   // from farther than the target's).
   std::vector<std::pair<int, std::vector<cv::Mat>>> board_mips_;
+  std::vector<std::pair<int, std::vector<cv::Mat>>> target_mips_;  // the other targets' tags
 };
 
 // The sensor: renderer + true lens distortion + exposure, blur and pixel
@@ -48,7 +53,8 @@ class SceneRenderer {
 class CameraSensor {
  public:
   CameraSensor(const CameraOptions& camera, const NoiseProfile& noise, int tag_id,
-               std::uint64_t seed, const std::vector<int>& board_tag_ids = {});
+               std::uint64_t seed, const std::vector<int>& board_tag_ids = {},
+               const std::vector<int>& more_target_tag_ids = {});
   // One exposure of `scene` from its camera pose. `gain` scales brightness.
   cv::Mat capture(const Scene& scene, double gain);
   // Without distortion or noise (tests, video).

@@ -29,6 +29,15 @@ struct SceneBoardTag {
   SceneDecal decal;  // the tag's frame and black-border edge
 };
 
+// Another target's tag and marker (a several-target world), drawn right
+// after the face of box `box` as the current target's are.
+struct SceneTargetDecals {
+  int box = -1;
+  int tag_id = 0;
+  SceneDecal tag;
+  SceneDecal marker;
+};
+
 struct Scene {
   double time_s = 0;
   Eigen::Vector2d table_size_m{2, 2};
@@ -40,6 +49,8 @@ struct Scene {
   bool has_tag = false;
   SceneDecal tag;
   SceneDecal marker;
+  int tag_id = -1;  // the tag's id; -1: the renderer's own (SceneRenderer's tag_id)
+  std::vector<SceneTargetDecals> more_targets;
   // The calibration board (world key calibration_board): its paper's corners
   // on the table (none: no board) and its tags.
   std::vector<Eigen::Vector3d> board_corners;

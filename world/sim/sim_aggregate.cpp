@@ -46,7 +46,36 @@ bool SimWorld::Impl::aggregate(std::string* why_not) {
   chain.append(mod, model::mated_connection(latch_turn));
   target_body = -1;
   aggregated = true;
+  if (!waiting.empty()) carry_aggregated_module();
   return true;
+}
+
+// A several-target world: the module just aggregated becomes a carried part
+// of the arm (its links collide as the arm's: not with the arm, but with the
+// table and the next target, and its last link carries the end dock), and
+// the first waiting target becomes the current one.
+void SimWorld::Impl::carry_aggregated_module() {
+  for (const auto& l : target_links) {
+    set_geom_kind(l, Kind::kArm, kCarriedLink + static_cast<int>(carried_links.size()));
+    carried_links.push_back(l);
+  }
+  contact_end_link = kCarriedLink + static_cast<int>(carried_links.size()) - 1;
+  carried_latches.push_back(latch_joint);
+  latch_joint = nullptr;
+  target_links.clear();
+  target_body = -1;
+  aggregated = false;
+  WaitingTarget next = std::move(waiting.front());
+  waiting.erase(waiting.begin());
+  for (std::size_t k = 0; k < next.links.size(); ++k)
+    set_geom_kind(next.links[k], Kind::kTarget, static_cast<int>(k));
+  target_links = std::move(next.links);
+  target_body = next.body;
+  target_tag_id = next.tag_id;
+  target_on_wedge = next.on_wedge;
+  resting_normal = next.resting_normal;
+  target_touches_support = true;
+  target_touches_table = !target_on_wedge;
 }
 
 // One body per target link at `frames`, moving with the rigid body they
@@ -77,6 +106,8 @@ void SimWorld::Impl::split_target_into_links(const std::vector<Iso>& frames, con
 }
 
 bool SimWorld::Impl::on_rig(dBodyID b) const {
+  for (const auto& w : waiting)
+    if (bodies[static_cast<std::size_t>(w.body)] == b) return false;
   if (latch_joint) return true;
   for (const auto& l : target_links)
     if (bodies[static_cast<std::size_t>(l.body)] == b) return false;

@@ -29,10 +29,13 @@ void SimWorld::Impl::collide(dGeomID a, dGeomID b) {
   double mu = 0.5;
   const double mt = opt.target_module.friction, mtab = opt.table.friction,
                ma = opt.arm.self_friction;
-  if (pair(Kind::kTarget, Kind::kTable) || pair(Kind::kTarget, Kind::kWedge))
+  if (pair(Kind::kTarget, Kind::kTable) || pair(Kind::kTarget, Kind::kWedge) ||
+      pair(Kind::kWaiting, Kind::kTable) || pair(Kind::kWaiting, Kind::kWedge))
     mu = std::sqrt(mt * mtab);
-  else if (pair(Kind::kArm, Kind::kTarget))
+  else if (pair(Kind::kArm, Kind::kTarget) || pair(Kind::kArm, Kind::kWaiting))
     mu = std::sqrt(ma * mt);
+  else if (pair(Kind::kTarget, Kind::kWaiting))
+    mu = mt;
   else
     mu = std::sqrt(ma * mtab);
   const int max_c = opt.physics.max_contacts_per_pair;
@@ -49,9 +52,12 @@ void SimWorld::Impl::collide(dGeomID a, dGeomID b) {
   if (n <= 0) return;
   const GeomInfo* arm = ia->kind == Kind::kArm ? ia : (ib->kind == Kind::kArm ? ib : nullptr);
   const GeomInfo* tgt = ia->kind == Kind::kTarget ? ia : (ib->kind == Kind::kTarget ? ib : nullptr);
-  if (arm && arm->link == end_link) {
+  const GeomInfo* waits =
+      ia->kind == Kind::kWaiting ? ia : (ib->kind == Kind::kWaiting ? ib : nullptr);
+  if (arm && arm->link == contact_end_link) {
     any_end_contact = true;
-    if (tgt && tgt->link == 0) any_dock_contact = true;
+    // A waiting target's dock counts too: the latch takes the target at the end dock.
+    if ((tgt && tgt->link == 0) || (waits && waits->link == 0)) any_dock_contact = true;
   }
   if (tgt && (pair(Kind::kTarget, Kind::kTable) || pair(Kind::kTarget, Kind::kWedge))) {
     target_touches_support = true;
@@ -70,7 +76,7 @@ void SimWorld::Impl::collide(dGeomID a, dGeomID b) {
 }
 
 std::string SimWorld::Impl::envelope_violation(double* turn) const {
-  const Iso rel = arm_end_dock().inverse() * target_dock();
+  const Iso rel = end_dock().inverse() * target_dock();
   const Vec3 p = rel.translation();
   const auto& E = opt.dock;
   const double lateral = std::hypot(p.x(), p.y());
@@ -121,6 +127,20 @@ void SimWorld::Impl::latch(bool on) {
     dock_message.clear();
     return;
   }
+  if (!waiting.empty()) {
+    // Several targets: the one whose dock is nearest the end dock is the one to latch.
+    const Vec3 at = end_dock().translation();
+    double best = target_links.empty() ? 1e9 : (target_dock().translation() - at).norm();
+    std::size_t pick = waiting.size();
+    for (std::size_t i = 0; i < waiting.size(); ++i) {
+      const double d = (link_pose(waiting[i].links[0]).translation() - at).norm();
+      if (d < best) {
+        best = d;
+        pick = i;
+      }
+    }
+    if (pick < waiting.size()) swap_current_target(pick);
+  }
   const std::string why = envelope_violation(&latch_turn);
   if (!why.empty()) {
     dock_message = "latch failed: outside the capture envelope: " + why;
@@ -137,7 +157,7 @@ void SimWorld::Impl::latch(bool on) {
     const Iso e =
         draw_pose_error(build_rng, opt.noise.build_connection_deg, opt.noise.build_connection_m);
     build_truth.latch_errors.push_back(e);
-    const Iso d = arm_end_dock();
+    const Iso d = end_dock();
     const Iso p = d * e * d.inverse() * body_pose(target);
     dBodySetPosition(target, p.translation().x(), p.translation().y(), p.translation().z());
     dMatrix3 r;
@@ -154,10 +174,14 @@ void SimWorld::Impl::latch(bool on) {
 // current relative pose (the residual misalignment stays).
 void SimWorld::Impl::attach_latch(dBodyID target) {
   latch_joint = dJointCreateFixed(world.get(), nullptr);
-  dJointAttach(latch_joint,
-               bodies[static_cast<std::size_t>(arm_links[static_cast<std::size_t>(end_link)].body)],
-               target);
+  dJointAttach(latch_joint, end_body(), target);
   dJointSetFixed(latch_joint);
+}
+
+dBodyID SimWorld::Impl::end_body() const {
+  const LinkRef& l = carried_links.empty() ? arm_links[static_cast<std::size_t>(end_link)]
+                                           : carried_links.back();
+  return bodies[static_cast<std::size_t>(l.body)];
 }
 
 void SimWorld::command_latch(bool latch) { impl_->latch(latch); }

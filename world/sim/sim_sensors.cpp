@@ -44,6 +44,8 @@ Iso SimWorld::Impl::arm_end_dock() const {
 
 Iso SimWorld::Impl::end_dock() const {
   if (aggregated) return link_pose(target_links.back()) * opt.target_module.module.dock_b;
+  if (!carried_links.empty())
+    return link_pose(carried_links.back()) * opt.target_module.module.dock_b;
   return arm_end_dock();
 }
 
@@ -97,8 +99,31 @@ Scene SimWorld::Impl::scene() const {
     sc.boxes.push_back({link_pose(l) * l.spec.box_center, l.spec.box_size_m, kTargetColor});
   }
   sc.wedge_vertices = wedge_vertices;
+  // A several-target world: the modules aggregated before the current target
+  // (their printed faces are mated to the arm: no decals) and the targets
+  // still waiting, each with its tag and marker.
+  for (const auto& l : carried_links)
+    if ((l.spec.box_size_m.array() > 0).all())
+      sc.boxes.push_back({link_pose(l) * l.spec.box_center, l.spec.box_size_m, kTargetColor});
+  for (const auto& w : waiting) {
+    SceneTargetDecals d;
+    d.tag_id = w.tag_id;
+    for (std::size_t k = 0; k < w.links.size(); ++k) {
+      const auto& l = w.links[k];
+      if (!(l.spec.box_size_m.array() > 0).all()) continue;
+      if (k == 0) d.box = static_cast<int>(sc.boxes.size());
+      sc.boxes.push_back({link_pose(l) * l.spec.box_center, l.spec.box_size_m, kTargetColor});
+    }
+    const Iso dock = link_pose(w.links[0]);
+    d.tag.pose = dock * tag_in_target_dock(opt.target_module);
+    d.tag.size_m = opt.target_module.tag_size_m;
+    d.marker.pose = dock * marker_in_target_dock(opt.target_module);
+    d.marker.size_m = opt.target_module.marker_size_m;
+    sc.more_targets.push_back(d);
+  }
   const Iso td = target_dock();
   sc.has_tag = true;
+  sc.tag_id = target_tag_id;
   sc.tag.pose = td * tag_in_target_dock(opt.target_module);
   sc.tag.size_m = opt.target_module.tag_size_m;
   sc.marker.pose = td * marker_in_target_dock(opt.target_module);

@@ -9,7 +9,22 @@ namespace dock6d::world::sim {
 using namespace detail;
 
 void SimWorld::Impl::build_target(std::mt19937_64& rng) {
-  const auto& T = opt.target;
+  target_tag_id = opt.target_module.tag_id;
+  target_on_wedge = opt.target.on_wedge;
+  target_body = build_target_body(opt.target, rng, Kind::kTarget, target_links);
+  // The other targets of a several-target world, in list order, after the
+  // first (a one-target world builds exactly what it always did).
+  for (const TargetEntry& e : opt.more_targets) {
+    WaitingTarget w;
+    w.tag_id = e.tag_id;
+    w.body = build_target_body(e.placement, rng, Kind::kWaiting, w.links);
+    waiting.push_back(std::move(w));
+  }
+  contact_end_link = end_link;
+}
+
+int SimWorld::Impl::build_target_body(const TargetPlacement& T, std::mt19937_64& rng, Kind kind,
+                                      std::vector<LinkRef>& links) {
   const auto& mod = opt.target_module.module;
   // The target's bottom-face centre, z up out of the support.
   Iso place = T.on_wedge ? build_wedge() : rpy_pose(T.position_m, T.rpy_deg);
@@ -18,7 +33,7 @@ void SimWorld::Impl::build_target(std::mt19937_64& rng) {
     const Vec3 d = place.linear() * Vec3(n(rng), n(rng), 0);
     place.translation() += d;
   }
-  resting_normal = place.linear().col(2);
+  if (kind == Kind::kTarget) resting_normal = place.linear().col(2);
   // Dock B stands on the support (its z points into it), dock A faces up.
   Iso dock_b_in_a = Iso::Identity();
   module_link_frames(mod, Iso::Identity(), nullptr, &dock_b_in_a);
@@ -30,19 +45,43 @@ void SimWorld::Impl::build_target(std::mt19937_64& rng) {
   for (std::size_t k = 0; k < mod.links.size(); ++k)
     parts.push_back(link_mass(mod.links[k], frames[k]));
   bodies.push_back(make_body(world.get(), parts));
-  target_body = static_cast<int>(bodies.size()) - 1;
+  const int body = static_cast<int>(bodies.size()) - 1;
   // A target at rest on its support sleeps (ODE auto-disable): it costs
   // nothing until something touches or pushes it, which wakes it.
   dBodySetAutoDisableFlag(bodies.back(), 1);
   const Iso bp = body_pose(bodies.back());
-  target_links.resize(mod.links.size());
+  links.resize(mod.links.size());
   for (std::size_t k = 0; k < mod.links.size(); ++k) {
-    target_links[k].body = target_body;
-    target_links[k].link_in_body = bp.inverse() * frames[k];
-    target_links[k].spec = mod.links[k];
-    target_links[k].geom =
-        add_box_geom(bodies.back(), mod.links[k], frames[k], Kind::kTarget, static_cast<int>(k));
+    links[k].body = body;
+    links[k].link_in_body = bp.inverse() * frames[k];
+    links[k].spec = mod.links[k];
+    links[k].geom = add_box_geom(bodies.back(), mod.links[k], frames[k], kind, static_cast<int>(k));
   }
+  return body;
+}
+
+void SimWorld::Impl::set_geom_kind(const LinkRef& l, Kind kind, int link) {
+  if (!l.geom) return;
+  auto* info = static_cast<GeomInfo*>(dGeomGetData(l.geom));
+  info->kind = kind;
+  info->link = link;
+}
+
+void SimWorld::Impl::swap_current_target(std::size_t i) {
+  WaitingTarget& w = waiting[i];
+  for (std::size_t k = 0; k < target_links.size(); ++k)
+    set_geom_kind(target_links[k], Kind::kWaiting, static_cast<int>(k));
+  for (std::size_t k = 0; k < w.links.size(); ++k)
+    set_geom_kind(w.links[k], Kind::kTarget, static_cast<int>(k));
+  std::swap(target_links, w.links);
+  std::swap(target_body, w.body);
+  std::swap(target_tag_id, w.tag_id);
+  std::swap(target_on_wedge, w.on_wedge);
+  std::swap(resting_normal, w.resting_normal);
+  // A waiting target rests where it stands (its contacts are not counted
+  // while it waits).
+  target_touches_support = true;
+  target_touches_table = !target_on_wedge;
 }
 
 SimWorld::Impl::Iso SimWorld::Impl::build_wedge() {

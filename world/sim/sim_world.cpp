@@ -118,7 +118,9 @@ TruthSnapshot SimWorld::truth() const {
   t.target_height_m = I.target_lowest_z();
   const Vec3 up = t.target_dock_in_table.linear().col(2);
   const bool tipped = std::acos(std::clamp(up.dot(I.resting_normal), -1.0, 1.0)) > 30 * kDeg;
-  t.target_toppled = (!t.docked && tipped) || (I.opt.target.on_wedge && I.target_touches_table);
+  t.target_toppled = (!t.docked && tipped) || (I.target_on_wedge && I.target_touches_table);
+  t.arm_modules = static_cast<int>(I.chain.modules.size());
+  t.arm_dof = I.chain.dof();
   return t;
 }
 

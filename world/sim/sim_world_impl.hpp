@@ -88,7 +88,9 @@ struct SimWorld::Impl {
   using Iso = detail::Iso;
   using Vec3 = detail::Vec3;
 
-  enum class Kind { kTable, kWedge, kArm, kTarget };
+  // kWaiting: a target of a several-target world that is not the current
+  // one (it rests on the table until the end dock comes to it).
+  enum class Kind { kTable, kWedge, kArm, kTarget, kWaiting };
   struct GeomInfo {
     Kind kind;
     int link;  // index into arm_links or target_links
@@ -145,8 +147,26 @@ struct SimWorld::Impl {
   dJointID wheel_joint = nullptr;
   std::vector<LinkRef> arm_links;     // every link of every arm module, chain order
   std::vector<ServoJoint> joints;     // chain order
-  std::vector<LinkRef> target_links;  // the target module's links
+  std::vector<LinkRef> target_links;  // the current target module's links
   int target_body = -1;               // while the target is one rigid body
+  int target_tag_id = 0;              // the current target's tag
+  bool target_on_wedge = false;       // the current target stands on the wedge
+  // A several-target world (WorldOptions::more_targets): the targets not yet
+  // current, one rigid body each, and the modules aggregated before the
+  // current target (part of the arm; their latches hold them on).
+  struct WaitingTarget {
+    std::vector<LinkRef> links;
+    int body = -1;
+    int tag_id = 0;
+    bool on_wedge = false;
+    Vec3 resting_normal = Vec3::UnitZ();
+  };
+  std::vector<WaitingTarget> waiting;
+  std::vector<LinkRef> carried_links;   // modules in chain order, links in module order
+  std::vector<dJointID> carried_latches;
+  // GeomInfo::link of a carried link: kCarriedLink + its index in carried_links.
+  static constexpr int kCarriedLink = 1000;
+  int contact_end_link = 0;  // GeomInfo::link of the end dock's link (end_link or carried)
   std::deque<GeomInfo> geom_infos;    // stable addresses for dGeomSetData
   int end_link = 0;                   // the original end link (the camera is on it)
   Iso rig_parts[2];                   // bar and module A boxes in the rig body frame
@@ -229,6 +249,15 @@ struct SimWorld::Impl {
 
   // --- the target (sim_target.cpp) ---
   void build_target(std::mt19937_64& rng);
+  // One target body at `placement` (on the table) into `links`; returns its body index.
+  int build_target_body(const TargetPlacement& placement, std::mt19937_64& rng, Kind kind,
+                        std::vector<LinkRef>& links);
+  // Makes waiting target i the current one (the current one waits in its place).
+  void swap_current_target(std::size_t i);
+  // After an aggregation in a several-target world: the aggregated module
+  // is carried, the first waiting target becomes current.
+  void carry_aggregated_module();
+  static void set_geom_kind(const LinkRef& l, Kind kind, int link);
   Iso build_wedge();  // returns the slope frame the target rests on
   Iso link_pose(const LinkRef& l) const;
   Iso target_dock() const;
@@ -249,6 +278,9 @@ struct SimWorld::Impl {
   bool recent(std::uint64_t step_mark) const;
   void latch(bool on);
   void attach_latch(dBodyID target);
+  // The body whose dock is the free end dock (the arm's end link, or the
+  // last carried module's).
+  dBodyID end_body() const;
 
   // --- aggregation and pivot totals (sim_aggregate.cpp) ---
   bool aggregate(std::string* why_not);

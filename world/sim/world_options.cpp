@@ -302,7 +302,81 @@ TargetPlacement read_target(const YAML::Node& node, const std::string& file, Tar
   return t;
 }
 
+// One entry of a `targets:` list.
+TargetEntry read_target_entry(const YAML::Node& node, const std::string& file, std::size_t i,
+                              TargetPlacement t) {
+  const std::string name = fmt::format("targets[{}]", i);
+  if (!node.IsMap())
+    io::fail(file, node,
+             fmt::format("'{}' must be a mapping (expected {{tag_id: 1, position_m: [x, y, z], "
+                         "rpy_deg: [r, p, y]}})",
+                         name));
+  MapReader r(node, file, name);
+  TargetEntry e;
+  r.required("tag_id");
+  r.get("tag_id", e.tag_id, Range::in(0, 586));
+  r.required("position_m");
+  r.get("position_m", t.position_m);
+  r.get("rpy_deg", t.rpy_deg);
+  if (i == 0) {
+    r.get("on_wedge", t.on_wedge);
+    r.get("wedge_angle_deg", t.wedge_angle_deg, Range::in(0, 60));
+    r.get("wedge_footprint_m", t.wedge_footprint_m);
+  } else {
+    for (const char* key : {"on_wedge", "wedge_angle_deg", "wedge_footprint_m"})
+      if (r.has(key))
+        r.fail(r.node(key), fmt::format("'{}.{}': only the first target may stand on a wedge "
+                                        "(expected the wedge keys in targets[0])",
+                                        name, key));
+  }
+  r.finish();
+  e.placement = t;
+  return e;
+}
+
+std::vector<TargetEntry> read_target_list(const YAML::Node& node, const std::string& file,
+                                          const TargetPlacement& defaults) {
+  if (!node.IsSequence() || node.size() == 0)
+    io::fail(file, node,
+             "'targets' must be a non-empty list (expected e.g. targets: [{tag_id: 0, "
+             "position_m: [0.5, 0, 0]}, {tag_id: 1, position_m: [0.3, 0.4, 0]}])");
+  TargetPlacement later = defaults;
+  later.on_wedge = false;
+  std::vector<TargetEntry> list;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    TargetEntry e = read_target_entry(node[i], file, i, i == 0 ? defaults : later);
+    for (std::size_t j = 0; j < list.size(); ++j) {
+      if (list[j].tag_id == e.tag_id)
+        io::fail(file, node[i]["tag_id"],
+                 fmt::format("'targets[{}].tag_id' {} is also targets[{}]'s (expected a tag id of "
+                             "its own for each target)",
+                             i, e.tag_id, j));
+      const double d =
+          (e.placement.position_m - list[j].placement.position_m).head<2>().norm();
+      const double need =
+          target_footprint_radius_m(e.placement) + target_footprint_radius_m(list[j].placement);
+      if (d < need)
+        io::fail(file, node[i]["position_m"],
+                 fmt::format("'targets[{}]' overlaps targets[{}]: their centres are {:.3f} m "
+                             "apart on the table (expected at least {:.3f} m)",
+                             i, j, d, need));
+    }
+    list.push_back(e);
+  }
+  return list;
+}
+
 }  // namespace
+
+double target_footprint_radius_m(const TargetPlacement& t) {
+  if (t.on_wedge) return 0.5 * t.wedge_footprint_m.norm();
+  return 0.06;
+}
+
+std::vector<TargetEntry> target_list_from_yaml(const YAML::Node& node, const std::string& file,
+                                               const TargetPlacement& defaults) {
+  return read_target_list(node, file, defaults);
+}
 
 NoiseProfile noise_from_yaml(const WorldOptions& world, const YAML::Node& node,
                              const std::string& file) {
@@ -386,6 +460,19 @@ WorldOptions read_world(const std::string& path) {
   if (auto n = r.node("target_module"))
     read_target_module(MapReader(n, path, "target_module"), w.target_module);
   if (auto n = r.node("target")) w.target = read_target(n, path, w.target);
+  if (auto n = r.node("targets")) {
+    if (r.has("target"))
+      r.fail(n, "'targets' and 'target' in one world file (expected one of them: 'target' for "
+                "one target, 'targets' for a list)");
+    if (const YAML::Node tm = root["target_module"]; tm && tm.IsMap() && tm["tag_id"])
+      r.fail(tm["tag_id"],
+             "'target_module.tag_id' and 'targets' in one world file (expected the tag ids in "
+             "the 'targets' list only)");
+    const std::vector<TargetEntry> list = read_target_list(n, path, w.target);
+    w.target_module.tag_id = list.front().tag_id;
+    w.target = list.front().placement;
+    w.more_targets.assign(list.begin() + 1, list.end());
+  }
   r.get("rig_start_deg", w.rig_start_deg, Range::in(-360, 360));
   if (auto n = r.node("dock")) read_dock(MapReader(n, path, "dock"), w.dock);
   if (auto n = r.node("camera")) read_camera(MapReader(n, path, "camera"), w.camera);

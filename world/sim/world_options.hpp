@@ -121,6 +121,15 @@ struct TargetPlacement {
   Eigen::Vector2d wedge_footprint_m{0.20, 0.16};  // length (along the slope's rise), width
 };
 
+// A target module of a world with several (the world's or a scenario's
+// `targets:` list): the same module (target_module), its own tag and place.
+// The first entry of a list is WorldOptions::target_module.tag_id and
+// WorldOptions::target; the others are WorldOptions::more_targets.
+struct TargetEntry {
+  int tag_id = 0;  // tag36h11, unique in the list
+  TargetPlacement placement;
+};
+
 struct DockEnvelope {
   double lateral_m = 0.004;  // dock centre off the other dock's axis
   double axial_m = 0.003;    // gap along the axis
@@ -216,6 +225,10 @@ struct WorldOptions {
   ArmOptions arm;
   TargetModuleOptions target_module;
   TargetPlacement target;
+  // The targets after the first of a `targets:` list (none: one target).
+  // They stand on the table (never on a wedge) and are docked in any order:
+  // the latch takes the one at the end dock.
+  std::vector<TargetEntry> more_targets;
   double rig_start_deg = 0;
   DockEnvelope dock;
   CameraOptions camera;
@@ -250,6 +263,20 @@ const std::vector<std::string>& noise_term_names();
 // A scenario's `target:` entry: {position_m, rpy_deg, on_wedge, wedge_angle_deg}.
 TargetPlacement target_from_yaml(const YAML::Node& node, const std::string& file,
                                  TargetPlacement defaults = {});
+
+// A `targets:` list (world or scenario file): a non-empty list of
+// {tag_id, position_m, rpy_deg} mappings; the first may also stand on a
+// wedge (on_wedge, wedge_angle_deg, wedge_footprint_m). Placements start
+// from `defaults` (the first entry) or the defaults' wedge-free copy.
+// Throws io::YamlError (file:line:column) for a bad entry, a duplicate tag
+// id or two footprints that overlap (see target_footprint_radius_m).
+std::vector<TargetEntry> target_list_from_yaml(const YAML::Node& node, const std::string& file,
+                                               const TargetPlacement& defaults = {});
+
+// The radius of the circle on the table a target stands in: a standing
+// module's 84 mm square at any yaw (0.06 m), or its wedge's footprint. Two
+// targets of a list overlap when their centres are closer than the sum.
+double target_footprint_radius_m(const TargetPlacement& placement);
 
 // The calibration board's frame in the table frame (see CalibrationBoardOptions).
 Eigen::Isometry3d board_in_table(const CalibrationBoardOptions& board);

@@ -175,3 +175,75 @@ TEST(WorldOptions, CustomProfilesInTheFileAndScenarioTargets) {
 
 }  // namespace
 }  // namespace dock6d::world::sim
+
+namespace dock6d::world::sim {
+namespace {
+
+// Issue 20's second module: a `targets:` list of target modules, each with
+// its own tag id and placement.
+TEST(WorldOptions, TargetsListGivesTheFirstTargetAndTheOthers) {
+  const auto path = write_world("two_targets.yaml",
+                                "targets:\n"
+                                "  - {tag_id: 3, position_m: [0.5, 0.0, 0.0]}\n"
+                                "  - {tag_id: 7, position_m: [0.3, -0.4, 0.0], rpy_deg: [0, 0, "
+                                "-45]}\n");
+  const WorldOptions w = load_world_options(path);
+  EXPECT_EQ(w.target_module.tag_id, 3);
+  EXPECT_DOUBLE_EQ(w.target.position_m.x(), 0.5);
+  ASSERT_EQ(w.more_targets.size(), 1u);
+  EXPECT_EQ(w.more_targets[0].tag_id, 7);
+  EXPECT_DOUBLE_EQ(w.more_targets[0].placement.position_m.y(), -0.4);
+  EXPECT_DOUBLE_EQ(w.more_targets[0].placement.rpy_deg.z(), -45);
+  EXPECT_FALSE(w.more_targets[0].placement.on_wedge);
+  // The single-target keys are unchanged: no list, no more targets.
+  EXPECT_TRUE(load_world_options(kDefault).more_targets.empty());
+}
+
+TEST(WorldOptions, BadTargetsListsAreErrorsAtTheirPlace) {
+  const auto expect_error = [](const std::string& name, const std::string& text,
+                               const std::string& where, const std::string& what) {
+    const auto path = write_world(name, text);
+    const std::string e = error_of(path);
+    EXPECT_NE(e.find(path + ":" + where + ":"), std::string::npos) << e;
+    EXPECT_NE(e.find(what), std::string::npos) << e;
+  };
+  expect_error("dup.yaml",
+               "targets:\n"
+               "  - {tag_id: 1, position_m: [0.5, 0.0, 0.0]}\n"
+               "  - {tag_id: 1, position_m: [0.0, 0.5, 0.0]}\n",
+               "3:13", "'targets[1].tag_id' 1 is also targets[0]'s");
+  expect_error("overlap.yaml",
+               "targets:\n"
+               "  - {tag_id: 0, position_m: [0.5, 0.0, 0.0]}\n"
+               "  - {tag_id: 1, position_m: [0.55, 0.0, 0.0]}\n",
+               "3:28", "'targets[1]' overlaps targets[0]: their centres are 0.050 m apart");
+  expect_error("empty.yaml", "targets: []\n", "1:10", "'targets' must be a non-empty list");
+  expect_error("no_place.yaml", "targets:\n  - {tag_id: 0}\n", "2:5", "position_m");
+  expect_error("bad_id.yaml", "targets:\n  - {tag_id: 600, position_m: [0.5, 0, 0]}\n", "2:15",
+               "tag_id");
+  expect_error("wedge.yaml",
+               "targets:\n"
+               "  - {tag_id: 0, position_m: [0.5, 0.0, 0.0]}\n"
+               "  - {tag_id: 1, position_m: [0.0, 0.5, 0.0], on_wedge: true}\n",
+               "3:56", "only the first target may stand on a wedge");
+  expect_error("both.yaml",
+               "target: {position_m: [0.5, 0, 0]}\n"
+               "targets:\n  - {tag_id: 0, position_m: [0.5, 0, 0]}\n",
+               "3:3", "'targets' and 'target' in one world file");
+  expect_error("tag_twice.yaml",
+               "target_module: {tag_id: 2}\n"
+               "targets:\n  - {tag_id: 0, position_m: [0.5, 0, 0]}\n",
+               "1:25", "'target_module.tag_id' and 'targets'");
+}
+
+TEST(WorldOptions, TheTwoTargetWorldLoads) {
+  const WorldOptions w = load_world_options(std::string(DOCK6D_SOURCE_DIR) +
+                                            "/missions/worlds/two_targets.yaml");
+  EXPECT_EQ(w.target_module.tag_id, 0);
+  ASSERT_EQ(w.more_targets.size(), 1u);
+  EXPECT_EQ(w.more_targets[0].tag_id, 1);
+  EXPECT_EQ(w.arm.chain.dof(), 6);
+}
+
+}  // namespace
+}  // namespace dock6d::world::sim
