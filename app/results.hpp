@@ -40,8 +40,8 @@ struct RunSummary {
   int modules_aggregated = 0;
   int final_dof = 0;
   std::vector<std::pair<std::string, double>> phase_times_s;
-  std::string drawn_from;      // C-4: the row the placement was drawn from
-  bool interrupted = false;    // stopped by SIGINT/SIGTERM
+  std::string drawn_from;    // C-4: the row the placement was drawn from
+  bool interrupted = false;  // stopped by SIGINT/SIGTERM
   // How the run was made (docs/outputs.md): enough to make it again.
   std::string mission_file;   // the mission path as given
   std::string tree_hash;      // provenance.hpp tree_hash; empty: not loaded

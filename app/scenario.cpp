@@ -178,8 +178,8 @@ void read_fields(const YAML::Node& m, const std::string& file, ErrorList& errors
   read([&] {
     const YAML::Node v = r.node("targets");
     if (!v) return;
-    for (const char* key : {"target", "on_wedge", "wedge_angle_deg", "wedge_footprint_m",
-                            "random_from"})
+    for (const char* key :
+         {"target", "on_wedge", "wedge_angle_deg", "wedge_footprint_m", "random_from"})
       if (r.has(key))
         errors.add(file, key_node(m, key).Mark(),
                    fmt::format("'{}' and 'targets' in one scenario (expected the placement and "

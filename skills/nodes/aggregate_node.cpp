@@ -172,15 +172,13 @@ class Aggregate final : public ArmAction {
     if (!kin.within_limits(goal))
       return fail(codes::kIkUnreachable, "search_pose_deg is outside the joint limits");
     const Eigen::VectorXd q = robot.joint_positions();
-    const int n =
-        std::max(4, static_cast<int>(std::ceil((goal - q).cwiseAbs().maxCoeff() / 0.05)));
+    const int n = std::max(4, static_cast<int>(std::ceil((goal - q).cwiseAbs().maxCoeff() / 0.05)));
     std::vector<Eigen::VectorXd> waypoints;
     for (int i = 1; i <= n; ++i) waypoints.push_back(q + (goal - q) * (static_cast<double>(i) / n));
     ctx_.set_start_joints(goal);
     context().log("info", *this,
                   fmt::format("to the {}-DOF arm's search pose ({} waypoints)", after.dof(), n));
-    follower_.start(std::move(waypoints), {.speed_rad_s = o_.search_pose_speed_rad_s},
-                    robot.now());
+    follower_.start(std::move(waypoints), {.speed_rad_s = o_.search_pose_speed_rad_s}, robot.now());
     return Status::kRunning;
   }
 

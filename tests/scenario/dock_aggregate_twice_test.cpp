@@ -6,6 +6,7 @@
 // world as a user runs it, judged by the ground-truth evaluator.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "app/results.hpp"
@@ -19,9 +20,9 @@ const std::string kSrc = DOCK6D_SOURCE_DIR;
 
 TEST(DockAggregateTwice, ReachesTwelveDofOnADevelopmentSeed) {
   const fs::path out = testing::scratch_path("scenario", "dock_aggregate_twice_near_1");
-  const int rc = testing::run_dock6d("run " + kSrc + "/missions/dock_aggregate_twice.yaml --scenario '" +
-                                     kSrc + "/missions/scenarios/two_targets.yaml#twice near' --seed 1 --out " +
-                                     out.string());
+  const int rc = testing::run_dock6d(
+      "run " + kSrc + "/missions/dock_aggregate_twice.yaml --scenario '" + kSrc +
+      "/missions/scenarios/two_targets.yaml#twice near' --seed 1 --out " + out.string());
   const tools::RunSummary s = tools::read_summary_json((out / "summary.json").string());
   EXPECT_EQ(rc, 0) << s.failure_reason << ": " << s.failure_message;
   EXPECT_EQ(s.status, "success") << s.failure_reason << ": " << s.failure_message;
@@ -34,9 +35,9 @@ TEST(DockAggregateTwice, ReachesTwelveDofOnADevelopmentSeed) {
     EXPECT_GT(seconds, 0) << name;
   }
   std::sort(phases.begin(), phases.end());
-  EXPECT_EQ(phases, (std::vector<std::string>{"after_last_aggregate", "lift_aggregate_1",
-                                              "lift_aggregate_2", "search_dock_1",
-                                              "search_dock_2"}));
+  EXPECT_EQ(phases,
+            (std::vector<std::string>{"after_last_aggregate", "lift_aggregate_1",
+                                      "lift_aggregate_2", "search_dock_1", "search_dock_2"}));
   const std::string trace = testing::read_text(out / "trace.jsonl");
   // Both aggregations and the reach ran to their end.
   EXPECT_NE(trace.find("\"/sequence/aggregate[4]\",\"status\":\"SUCCESS\""), std::string::npos)

@@ -161,9 +161,10 @@ TEST(SkillNodes, EveryTypeDeclaresItsParameters) {
   exec::Registry r;
   skills::register_skill_nodes(r, skills::unbound_skill_context());
   const std::vector<std::string> expected = {
-      "aggregate", "center", "dock",           "execute",
-      "lift",      "locate", "plan_dock",      "record_calibration_views",
-      "search",    "stow",   "target_in_view", "view_target"};
+      "aggregate",  "center",        "dock",      "execute",
+      "lift",       "locate",        "plan_dock", "record_calibration_views",
+      "search",     "select_target", "stow",      "target_in_view",
+      "view_target"};
   EXPECT_EQ(r.names(), expected);
   const exec::NodeType* center = r.find("center");
   ASSERT_NE(center, nullptr);

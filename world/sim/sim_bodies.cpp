@@ -304,9 +304,9 @@ void SimWorld::Impl::move_to_start_configuration() {
 void SimWorld::Impl::build_camera(SetupDraws& draws) {
   std::vector<int> more_ids;
   for (const TargetEntry& e : opt.more_targets) more_ids.push_back(e.tag_id);
-  camera = std::make_unique<CameraSensor>(true_camera, opt.noise, opt.target_module.tag_id,
-                                          splitmix(opt.seed ^ 0xca3e4au), board_tag_ids(opt),
-                                          more_ids);
+  camera =
+      std::make_unique<CameraSensor>(true_camera, opt.noise, opt.target_module.tag_id,
+                                     splitmix(opt.seed ^ 0xca3e4au), board_tag_ids(opt), more_ids);
   nominal_k = pinhole(opt.camera);
   nominal_k.fx *= 1 + opt.noise.intrinsics_error * draws.normal(draws.rng);
   nominal_k.fy *= 1 + opt.noise.intrinsics_error * draws.normal(draws.rng);

@@ -179,8 +179,8 @@ void SimWorld::Impl::attach_latch(dBodyID target) {
 }
 
 dBodyID SimWorld::Impl::end_body() const {
-  const LinkRef& l = carried_links.empty() ? arm_links[static_cast<std::size_t>(end_link)]
-                                           : carried_links.back();
+  const LinkRef& l =
+      carried_links.empty() ? arm_links[static_cast<std::size_t>(end_link)] : carried_links.back();
   return bodies[static_cast<std::size_t>(l.body)];
 }
 

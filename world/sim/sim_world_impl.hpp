@@ -162,15 +162,15 @@ struct SimWorld::Impl {
     Vec3 resting_normal = Vec3::UnitZ();
   };
   std::vector<WaitingTarget> waiting;
-  std::vector<LinkRef> carried_links;   // modules in chain order, links in module order
+  std::vector<LinkRef> carried_links;  // modules in chain order, links in module order
   std::vector<dJointID> carried_latches;
   // GeomInfo::link of a carried link: kCarriedLink + its index in carried_links.
   static constexpr int kCarriedLink = 1000;
-  int contact_end_link = 0;  // GeomInfo::link of the end dock's link (end_link or carried)
-  std::deque<GeomInfo> geom_infos;    // stable addresses for dGeomSetData
-  int end_link = 0;                   // the original end link (the camera is on it)
-  Iso rig_parts[2];                   // bar and module A boxes in the rig body frame
-  model::Chain chain;                 // the nominal chain (what the robot reports)
+  int contact_end_link = 0;         // GeomInfo::link of the end dock's link (end_link or carried)
+  std::deque<GeomInfo> geom_infos;  // stable addresses for dGeomSetData
+  int end_link = 0;                 // the original end link (the camera is on it)
+  Iso rig_parts[2];                 // bar and module A boxes in the rig body frame
+  model::Chain chain;               // the nominal chain (what the robot reports)
 
   // The drawn build (draw_build()): the physical robot's true mount,
   // connections, encoder offsets and intrinsics. Nominal when the noise

@@ -351,8 +351,7 @@ std::vector<TargetEntry> read_target_list(const YAML::Node& node, const std::str
                  fmt::format("'targets[{}].tag_id' {} is also targets[{}]'s (expected a tag id of "
                              "its own for each target)",
                              i, e.tag_id, j));
-      const double d =
-          (e.placement.position_m - list[j].placement.position_m).head<2>().norm();
+      const double d = (e.placement.position_m - list[j].placement.position_m).head<2>().norm();
       const double need =
           target_footprint_radius_m(e.placement) + target_footprint_radius_m(list[j].placement);
       if (d < need)
@@ -462,8 +461,9 @@ WorldOptions read_world(const std::string& path) {
   if (auto n = r.node("target")) w.target = read_target(n, path, w.target);
   if (auto n = r.node("targets")) {
     if (r.has("target"))
-      r.fail(n, "'targets' and 'target' in one world file (expected one of them: 'target' for "
-                "one target, 'targets' for a list)");
+      r.fail(n,
+             "'targets' and 'target' in one world file (expected one of them: 'target' for "
+             "one target, 'targets' for a list)");
     if (const YAML::Node tm = root["target_module"]; tm && tm.IsMap() && tm["tag_id"])
       r.fail(tm["tag_id"],
              "'target_module.tag_id' and 'targets' in one world file (expected the tag ids in "

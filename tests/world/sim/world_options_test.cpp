@@ -237,8 +237,8 @@ TEST(WorldOptions, BadTargetsListsAreErrorsAtTheirPlace) {
 }
 
 TEST(WorldOptions, TheTwoTargetWorldLoads) {
-  const WorldOptions w = load_world_options(std::string(DOCK6D_SOURCE_DIR) +
-                                            "/missions/worlds/two_targets.yaml");
+  const WorldOptions w =
+      load_world_options(std::string(DOCK6D_SOURCE_DIR) + "/missions/worlds/two_targets.yaml");
   EXPECT_EQ(w.target_module.tag_id, 0);
   ASSERT_EQ(w.more_targets.size(), 1u);
   EXPECT_EQ(w.more_targets[0].tag_id, 1);
