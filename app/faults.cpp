@@ -108,12 +108,69 @@ Fault read_fault(const YAML::Node& item, const std::string& path, const std::str
   return f;
 }
 
+// expect: docked | {outcome: docked} | {outcome: stopped, reason: CODE or
+// [CODE, ...], within_s: S}
+FaultExpectation read_expectation(const YAML::Node& node, const std::string& path) {
+  FaultExpectation e;
+  const std::string expected = "expected docked or {outcome: stopped, reason: CODE, within_s: S}";
+  if (node.IsScalar()) {
+    e.outcome = node.Scalar();
+    if (e.outcome != "docked")
+      world::io::fail(path, node, fmt::format("expect: '{}' ({})", e.outcome, expected));
+    return e;
+  }
+  if (!node.IsMap()) world::io::fail(path, node, "expect: not a mapping (" + expected + ")");
+  MapReader r(node, path, "expect", "the expectation");
+  e.outcome = r.choice("outcome", {"docked", "stopped"});
+  if (e.outcome == "stopped") {
+    const YAML::Node reason = r.required("reason");
+    if (reason.IsSequence()) {
+      for (std::size_t i = 0; i < reason.size(); ++i)
+        e.reasons.push_back(world::io::read_text(reason[i], path, r.key_name("reason")));
+    } else {
+      e.reasons.push_back(world::io::read_text(reason, path, r.key_name("reason")));
+    }
+    if (e.reasons.empty())
+      r.fail(reason, fmt::format("'{}' names no failure code (expected reason: CODE)",
+                                 r.key_name("reason")));
+    r.get("within_s", e.within_s, Range::positive());
+  }
+  r.finish();
+  return e;
+}
+
 }  // namespace
+
+bool FaultExpectation::met_by(const std::string& status, const std::string& failure_reason,
+                              double sim_time_s) const {
+  if (outcome == "docked") return status == "success";
+  if (outcome != "stopped" || status != "failure") return false;
+  if (within_s > 0 && sim_time_s > within_s + 1e-9) return false;
+  for (const std::string& r : reasons)
+    if (failure_reason == r || failure_reason.rfind(r + ":", 0) == 0) return true;
+  return false;
+}
+
+std::string FaultExpectation::text() const {
+  if (outcome != "stopped") return outcome;
+  std::string t = "stopped: ";
+  for (std::size_t i = 0; i < reasons.size(); ++i) t += (i ? " or " : "") + reasons[i];
+  if (within_s > 0) t += fmt::format(" by {:g} s", within_s);
+  return t;
+}
 
 std::string node_name(const std::string& label) {
   const auto open = label.rfind('[');
   if (open == std::string::npos || label.empty() || label.back() != ']') return label;
   return label.substr(0, open);
+}
+
+std::string state_name(const std::string& label) {
+  const auto open = label.rfind('[');
+  if (open == std::string::npos || label.empty() || label.back() != ']') return "";
+  const std::string inside = label.substr(open + 1, label.size() - open - 2);
+  if (inside.empty() || inside.find_first_not_of("0123456789") == std::string::npos) return "";
+  return inside;
 }
 
 const std::map<std::string, std::vector<std::string>>& fault_kinds() {
@@ -154,8 +211,9 @@ FaultPlan parse_fault_plan(const std::string& text, const std::string& path) {
                     "a fault file needs 'faults:' with a list (expected faults: [...])");
   MapReader top(root, path, "", "the fault file");
   const YAML::Node list = top.node("faults");
-  top.finish();
   FaultPlan plan;
+  if (top.has("expect")) plan.expect = read_expectation(top.node("expect"), path);
+  top.finish();
   for (std::size_t i = 0; i < list.size(); ++i)
     plan.faults.push_back(read_fault(list[i], path, fmt::format("faults[{}]", i)));
   return plan;
@@ -195,7 +253,7 @@ void check_fault_plan(const FaultPlan& plan, const std::set<std::string>& node_n
 
 FaultyRobot::FaultyRobot(world::Robot& inner, const world::GroundTruth& truth,
                          const FaultPlan& plan)
-    : inner_(inner), truth_(truth), plan_(plan), drift_rad_(plan.faults.size(), 0.0) {
+    : ForwardingRobot(inner), truth_(truth), plan_(plan), drift_rad_(plan.faults.size(), 0.0) {
   std::uint64_t seed = 1;
   for (const auto& f : plan.faults)
     if (f.type == "command_latency" || f.type == "sensor_latency") {
@@ -211,7 +269,8 @@ std::optional<FaultyRobot::Occurrence> FaultyRobot::occurrence(const Fault& f) c
   if (!f.during.empty()) {
     const Running* match = nullptr;
     for (const auto& [node, r] : running_)
-      if ((r.type == f.during || r.label == f.during || r.name == f.during) &&
+      if ((r.type == f.during || r.label == f.during || r.name == f.during ||
+           r.state == f.during) &&
           (!match || r.since_s > match->since_s))
         match = &r;
     if (!match) return std::nullopt;
@@ -261,6 +320,14 @@ void FaultyRobot::wait(double dt_s) {
         hold[first + j] = true;
     }
   }
+  for (std::size_t i = 0; i < plan_.faults.size(); ++i) {
+    const Fault& f = plan_.faults[i];
+    if (f.type != "module_dead") continue;
+    if (active(f))
+      dead_since_s_.try_emplace(i, inner_.now());
+    else
+      dead_since_s_.erase(i);
+  }
   bool changed = false;
   for (auto it = held_at_.begin(); it != held_at_.end();)
     if (!hold.count(it->first)) {
@@ -281,7 +348,7 @@ void FaultyRobot::wait(double dt_s) {
       }
     }
   }
-  if (changed && last_target_rad_) send_joints();
+  if (changed && last_joints_) send_joints();
 
   // Encoder drift grows while its fault acts.
   for (std::size_t i = 0; i < plan_.faults.size(); ++i)
@@ -359,34 +426,17 @@ void FaultyRobot::deliver(std::function<void()> command) {
 }
 
 void FaultyRobot::send_joints() {
-  Eigen::VectorXd q = *last_target_rad_;
+  world::JointCommand c = *last_joints_;
   for (const auto& [j, held] : held_at_)
-    if (j < q.size()) q[j] = held;
-  const Eigen::VectorXd speed = last_speed_rad_s_;
-  if (last_scalar_speed_) {
-    deliver([this, q, s = speed[0]] { inner_.command_joints(q, s); });
-  } else {
-    deliver([this, q, speed] { inner_.command_joints_at(q, speed); });
-  }
+    if (j < c.target_rad.size()) c.target_rad[j] = held;
+  deliver([this, c] { c.send_to(inner_); });
 }
 
-void FaultyRobot::command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) {
+void FaultyRobot::forward_joints(const world::JointCommand& command) {
   // The miscalibrated encoder: what the skill commands is off the same way.
-  Eigen::VectorXd q = target_rad;
-  for (int j = 0; j < q.size(); ++j) q[j] -= encoder_bias(j);
-  last_target_rad_ = q;
-  last_speed_rad_s_ = Eigen::VectorXd::Constant(1, max_speed_rad_s);
-  last_scalar_speed_ = true;
-  send_joints();
-}
-
-void FaultyRobot::command_joints_at(const Eigen::VectorXd& target_rad,
-                                    const Eigen::VectorXd& max_speed_rad_s) {
-  Eigen::VectorXd q = target_rad;
-  for (int j = 0; j < q.size(); ++j) q[j] -= encoder_bias(j);
-  last_target_rad_ = q;
-  last_speed_rad_s_ = max_speed_rad_s;
-  last_scalar_speed_ = false;
+  world::JointCommand c = command;
+  for (int j = 0; j < c.target_rad.size(); ++j) c.target_rad[j] -= encoder_bias(j);
+  last_joints_ = c;
   send_joints();
 }
 
@@ -492,9 +542,21 @@ void FaultyRobot::apply_to_world(world::sim::SimWorld& world) {
   }
 }
 
+std::optional<std::string> FaultyRobot::dead_module() const {
+  for (const auto& [i, since_s] : dead_since_s_) {
+    const double silent_s = inner_.now() - since_s;
+    if (silent_s + 1e-9 >= module_timeout_s_)
+      return fmt::format(
+          "module {} has not answered for {:.2f} s (the bus's module timeout {:g} s)",
+          plan_.faults[i].module, silent_s, module_timeout_s_);
+  }
+  return std::nullopt;
+}
+
 void FaultyRobot::node_started(const void* node, const std::string& type,
                                const std::string& label) {
-  running_[node] = Running{type, label, node_name(label), inner_.now(), ++spells_};
+  running_[node] =
+      Running{type, label, node_name(label), state_name(label), inner_.now(), ++spells_};
   if (type == "dock") {
     ++dock_attempts_;
     in_dock_ = true;

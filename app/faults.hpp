@@ -16,8 +16,9 @@
 // When a fault acts (its trigger): from start_s for duration_s (absent: for
 // good), every repeat_every_s again; with `during: NODE` the same times are
 // counted from each moment a node of that type (or name, or label) starts running,
-// and the fault ends when the node stops. The node observer is a trace sink
-// (FaultNodeObserver) the mission run adds to the tree.
+// and the fault ends when the node stops. `during: STATE` (a state of a
+// state_machine) is the same for the state: from entering it to leaving it. The node observer is a
+// trace sink (FaultNodeObserver) the mission run adds to the tree.
 //
 // Errors are world::io::YamlError (a std::runtime_error):
 // `file:line:column: what (expected ...)`; the file is read with the strict
@@ -35,8 +36,8 @@
 #include <vector>
 
 #include "executive/node.hpp"
+#include "world/forwarding_robot.hpp"
 #include "world/ground_truth.hpp"
-#include "world/robot.hpp"
 
 namespace dock6d::world::sim {
 class SimWorld;
@@ -81,12 +82,32 @@ struct Fault {
 // A node's name in its label: "approach" of "approach[3]" (the loader adds
 // the index to the `name:` or, without one, to the type).
 std::string node_name(const std::string& label);
+// The state a node's label says it is the tree of: "seek" of
+// "recover[seek]" (the loader labels a state's tree so); "" for "dock[3]".
+std::string state_name(const std::string& label);
 
 // The kinds, each with the keys it takes besides `type` and the trigger keys.
 const std::map<std::string, std::vector<std::string>>& fault_kinds();
 
+// What a fault file says its faults should lead to (`expect:`), for the
+// fault-matrix table of `dock6d batch --faults DIR`: the run docks, or it
+// stops (fails) with `reason` (a failure code; `safety_stop` also matches
+// `safety_stop: <guard>`) by the time within_s of simulated time.
+struct FaultExpectation {
+  std::string outcome;               // "docked" or "stopped"; empty: the file says nothing
+  std::vector<std::string> reasons;  // stopped: any of these failure codes
+  double within_s = 0;               // stopped: by this simulated time (0: no bound)
+  // Whether a run that ended with `status` and `failure_reason` at
+  // `sim_time_s` met it (always false when outcome is empty).
+  bool met_by(const std::string& status, const std::string& failure_reason,
+              double sim_time_s) const;
+  // "docked", "stopped: module_dead by 60 s", "stopped: wheel_fault or arm_stalled".
+  std::string text() const;
+};
+
 struct FaultPlan {
   std::vector<Fault> faults;
+  FaultExpectation expect;
   // The `during:` names, each with where it is written ("file:line:column").
   std::vector<std::pair<std::string, std::string>> node_names() const;
 };
@@ -105,26 +126,16 @@ void check_fault_plan(const FaultPlan& plan, const std::set<std::string>& node_n
 // target_nudge, rig_disturbance, joint_limp) and must be called once a
 // control tick. Time moves only in wait(), which also delivers delayed
 // commands and records delayed readings.
-class FaultyRobot final : public world::Robot {
+class FaultyRobot final : public world::ForwardingRobot {
  public:
   FaultyRobot(world::Robot& inner, const world::GroundTruth& truth, const FaultPlan& plan);
-  double now() const override { return inner_.now(); }
+  // The calls the faults act on; the others go to `inner` unchanged.
   void wait(double dt_s) override;
   Eigen::VectorXd joint_positions() const override;
-  void command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) override;
-  void command_joints_at(const Eigen::VectorXd& target_rad,
-                         const Eigen::VectorXd& max_speed_rad_s) override;
   double wheel_speed() const override;
   void command_wheel_speed(double rad_s) override;
   std::optional<world::CameraFrame> camera_frame() override;
-  world::CameraIntrinsics camera_intrinsics() const override { return inner_.camera_intrinsics(); }
   void command_latch(bool latch) override;
-  world::DockStatus dock_status() const override { return inner_.dock_status(); }
-  const world::model::Chain& chain() const override { return inner_.chain(); }
-  bool aggregate_latched_module(std::string* why_not) override {
-    return inner_.aggregate_latched_module(why_not);
-  }
-  world::RigInfo rig() const override { return inner_.rig(); }
 
   // The world-side faults due now. `world` is the world `inner` is.
   void apply_to_world(world::sim::SimWorld& world);
@@ -135,7 +146,17 @@ class FaultyRobot final : public world::Robot {
   void node_stopped(const void* node);
   int dock_attempts() const { return dock_attempts_; }
 
+  // A module that has not answered for module_timeout_s (a module_dead
+  // fault that acted this long without a break), as the hardware's bus
+  // reports it: "module 1 has not answered for 1.50 s"; nullopt while every
+  // module answers.
+  std::optional<std::string> dead_module() const;
+  // The bus's timeout (world/hardware BusClientOptions::module_timeout_s, 1.5 s).
+  void set_module_timeout_s(double s) { module_timeout_s_ = s; }
+
  private:
+  // Both joint commands: off by the encoder faults, held joints held.
+  void forward_joints(const world::JointCommand& command) override;
   // An occurrence of a fault: it acts now; `id` tells occurrences apart
   // (impulses fire once each) and `began_s` is when this one began.
   struct Occurrence {
@@ -151,14 +172,13 @@ class FaultyRobot final : public world::Robot {
   void record_readings();                       // for the sensor latency
   double reading_delay_s(const Fault& f);
 
-  world::Robot& inner_;
   const world::GroundTruth& truth_;
   const FaultPlan& plan_;
   int latch_commands_ = 0;
   int dock_attempts_ = 0;
   bool in_dock_ = false;
   struct Running {
-    std::string type, label, name;
+    std::string type, label, name, state;  // state: of a state's tree, its state's name
     double since_s = 0;
     long long spell = 0;
   };
@@ -167,12 +187,11 @@ class FaultyRobot final : public world::Robot {
   std::vector<double> drift_rad_;  // encoder_drift accumulated, per fault
   std::map<int, double> held_at_;  // joint -> where it stopped (stalled or in a dead module)
   std::set<int> dead_joints_;      // those of a dead module: their encoders keep saying it
-  std::optional<Eigen::VectorXd>
-      last_target_rad_;  // the skills' last joint command (inner's terms)
-  Eigen::VectorXd last_speed_rad_s_;
-  bool last_scalar_speed_ = true;             // command_joints (one speed) or command_joints_at
-  std::map<std::size_t, long long> fired_;    // impulse fault index -> last occurrence fired
-  std::optional<world::CameraFrame> frozen_;  // frozen_frame: the image it shows
+  std::map<std::size_t, double> dead_since_s_;  // module_dead fault index -> when it began acting
+  double module_timeout_s_ = 1.5;
+  std::optional<world::JointCommand> last_joints_;  // the skills' last one (inner's terms)
+  std::map<std::size_t, long long> fired_;          // impulse fault index -> last occurrence fired
+  std::optional<world::CameraFrame> frozen_;        // frozen_frame: the image it shows
   // Latencies.
   struct Pending {
     double due_s;

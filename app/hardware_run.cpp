@@ -14,6 +14,7 @@
 #include "app/interrupt_guard.hpp"
 #include "app/mission_run.hpp"
 #include "app/results.hpp"
+#include "app/robot_clock.hpp"
 #include "app/safety_envelope.hpp"
 #include "executive/loader.hpp"
 #include "executive/trace.hpp"
@@ -26,16 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace hw = world::hardware;
-
-class WallClock final : public exec::Clock {
- public:
-  explicit WallClock(const world::Robot& r) : robot_(r) {}
-  double now_s() const override { return robot_.now(); }
-  bool deterministic() const override { return false; }
-
- private:
-  const world::Robot& robot_;
-};
 
 std::string mission_folder(const std::string& mission) {
   const fs::path p = fs::path(mission).parent_path();
@@ -76,6 +67,7 @@ int run_hardware_mission(const HardwareRunOptions& o) {
   const auto address = hw::parse_bus_address(o.bus, &why);
   if (!address) return fail_input("invalid_bus", why, 2);
   hw::HardwareSpec spec;
+  SafetyLimits robot_limits;  // the hardware file's `safety:` on the defaults
   skills::TargetModuleInfo target;
   try {
     spec = hw::load_hardware_file(
@@ -86,6 +78,7 @@ int run_hardware_mission(const HardwareRunOptions& o) {
     target = target_info(
         world::sim::load_world_options(o.world.empty() ? default_world_for(o.mission) : o.world)
             .target_module);
+    robot_limits = with_named_limits({}, spec.safety);
   } catch (const std::exception& e) {
     return fail_input("invalid_hardware", e.what(), 2);
   }
@@ -108,19 +101,23 @@ int run_hardware_mission(const HardwareRunOptions& o) {
     return fail_input(dead ? "module_dead" : "hardware_error", why, 1);
   }
   // The safety envelope (app/safety_envelope.hpp) on this backend too.
-  SafetyEnvelope safe(*robot, safety_limits_of(tree));
+  // The robot's limits (the hardware file's `safety:`), under the mission's.
+  SafetyEnvelope safe(*robot, safety_limits_of(tree, robot_limits));
   // The skills see the robot through the calibration file, when given.
+  // (--calibration, else the mission's `calibration:`).
   std::optional<CalibratedRobot> calibrated;
-  if (!o.calibration.empty()) {
-    summary.calibration_file = o.calibration;
+  const std::string calibration_file =
+      o.calibration.empty() ? tree.calibration_file : o.calibration;
+  if (!calibration_file.empty()) {
+    summary.calibration_file = calibration_file;
     try {
-      calibrated.emplace(safe, load_robot_calibration(o.calibration, *robot));
+      calibrated.emplace(safe, load_robot_calibration(calibration_file, *robot));
     } catch (const std::exception& e) {
       return fail_input("invalid_calibration", e.what(), 2);
     }
   }
   context.bind(calibrated ? static_cast<world::Robot&>(*calibrated) : safe, target);
-  WallClock clock(*robot);
+  RobotClock clock(*robot, /*deterministic=*/false);  // the wall clock
   tree.set_clock(&clock);
 
   std::ofstream trace_file;

@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "world/io/yaml_reader.hpp"
+
 namespace dock6d::tools {
 namespace {
 
@@ -59,8 +61,25 @@ const std::vector<SafetyLimitField>& safety_limit_fields() {
   return all;
 }
 
+SafetyLimits with_named_limits(SafetyLimits base,
+                               const std::vector<world::hardware::NamedLimit>& limits) {
+  std::vector<std::string> names;
+  for (const SafetyLimitField& f : safety_limit_fields()) names.push_back(f.name);
+  for (const auto& l : limits) {
+    const auto it = std::find_if(safety_limit_fields().begin(), safety_limit_fields().end(),
+                                 [&](const SafetyLimitField& f) { return l.name == f.name; });
+    if (it == safety_limit_fields().end())
+      throw world::io::YamlError(
+          l.file, l.line, l.column,
+          fmt::format("unknown safety limit '{}' (expected {}{})", l.name, world::io::one_of(names),
+                      world::io::did_you_mean_hint(l.name, names)));
+    base.*(it->member) = l.value;
+  }
+  return base;
+}
+
 SafetyEnvelope::SafetyEnvelope(world::Robot& inner, SafetyLimits limits)
-    : inner_(inner), limits_(limits) {}
+    : ForwardingRobot(inner), limits_(limits) {}
 
 void SafetyEnvelope::note(const std::string& guard, const std::string& cause, bool stop) {
   events_.push_back({inner_.now(), guard, cause, stop});
@@ -125,29 +144,21 @@ double SafetyEnvelope::clamp_speed(int joint, double rad_s) const {
   return std::max(rad_s, 0.0);
 }
 
-void SafetyEnvelope::command_joints(const Eigen::VectorXd& target_rad, double max_speed_rad_s) {
+void SafetyEnvelope::forward_joints(const world::JointCommand& command) {
   touched(inner_.now());
   if (stopped_) return;
   holding_ = false;
-  sent_rad_ = clamp_targets(target_rad);
-  setpoint_rad_s_ = Eigen::VectorXd::Constant(sent_rad_.size(), std::max(max_speed_rad_s, 0.0));
+  sent_rad_ = clamp_targets(command.target_rad);
+  setpoint_rad_s_ =
+      command.per_joint
+          ? command.max_speed_rad_s
+          : Eigen::VectorXd::Constant(sent_rad_.size(), std::max(command.max_speed_rad_s[0], 0.0));
   for (int i = 0; i < setpoint_rad_s_.size(); ++i)
     setpoint_rad_s_[i] = clamp_speed(i, setpoint_rad_s_[i]);
   if (setpoint_rad_.size() != sent_rad_.size()) setpoint_rad_ = last_q_or(Eigen::VectorXd());
-  inner_.command_joints(sent_rad_, max_speed_rad_s);
-}
-
-void SafetyEnvelope::command_joints_at(const Eigen::VectorXd& target_rad,
-                                       const Eigen::VectorXd& max_speed_rad_s) {
-  touched(inner_.now());
-  if (stopped_) return;
-  holding_ = false;
-  sent_rad_ = clamp_targets(target_rad);
-  setpoint_rad_s_ = max_speed_rad_s;
-  for (int i = 0; i < setpoint_rad_s_.size(); ++i)
-    setpoint_rad_s_[i] = clamp_speed(i, setpoint_rad_s_[i]);
-  if (setpoint_rad_.size() != sent_rad_.size()) setpoint_rad_ = last_q_or(Eigen::VectorXd());
-  inner_.command_joints_at(sent_rad_, max_speed_rad_s);
+  world::JointCommand sent = command;
+  sent.target_rad = sent_rad_;
+  sent.send_to(inner_);
 }
 
 Eigen::VectorXd SafetyEnvelope::last_q_or(const Eigen::VectorXd& fallback) const {
@@ -238,7 +249,7 @@ bool SafetyEnvelope::aggregate_latched_module(std::string* why_not) {
   return ok;
 }
 
-void SafetyEnvelope::stop(const std::string& guard, const std::string& cause) {
+void SafetyEnvelope::stop(const std::string& guard, const std::string& cause, bool retract) {
   if (stopped_) return;
   stopped_ = true;
   stop_guard_ = guard;
@@ -248,7 +259,7 @@ void SafetyEnvelope::stop(const std::string& guard, const std::string& cause) {
   const Eigen::VectorXd q = inner_.joint_positions();
   inner_.command_joints(q, limits_.retract_speed_rad_s);
   sent_rad_ = q;
-  retracting_ = !inner_.dock_status().latched;
+  retracting_ = retract && !inner_.dock_status().latched;
   if (!retracting_) way_back_.clear();
   retrace_since_s_ = inner_.now();
 }

@@ -56,6 +56,12 @@ YAML::Node Fields::optional(const std::string& key) {
   return translated([&] { return reader_->node(key); });
 }
 
+bool Fields::flag(const std::string& key, bool absent) {
+  const YAML::Node n = optional(key);
+  if (!n.IsDefined()) return absent;
+  return translated([&] { return io::read_bool(n, file_, key); });
+}
+
 double scalar_number(const YAML::Node& n, const std::string& file, const std::string& what) {
   return translated([&] { return io::read_number(n, file, what); });
 }
@@ -85,6 +91,11 @@ std::vector<double> Fields::numbers(const std::string& key, int count) {
   return translated([&] {
     return reader_->numbers(key, count < 0 ? io::Count{} : io::Count::exactly(std::size_t(count)));
   });
+}
+
+Eigen::Vector3d Fields::vector3(const std::string& key) {
+  const std::vector<double> v = numbers(key, 3);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 
 YAML::Node Fields::sequence(const std::string& key, bool non_empty) {

@@ -13,6 +13,7 @@
 #include <limits>
 #include <random>
 
+#include "skills/docking/reach_path.hpp"
 #include "skills/nodes/all_nodes.hpp"
 #include "skills/nodes/calibration_views.hpp"
 #include "skills/nodes/robot_action.hpp"
@@ -21,7 +22,6 @@
 namespace dock6d::skills::nodes {
 namespace {
 
-using exec::Status;
 using Pose = Eigen::Isometry3d;
 using world::kinematics::ChainKinematics;
 constexpr double kDeg = M_PI / 180;
@@ -37,7 +37,7 @@ struct BoardSighting {
 class RecordCalibrationViews final : public ArmAction {
  public:
   // What a mission sets (the meanings are in declaration()).
-  struct Options {
+  struct Options : ArmOptions {
     int views = 20;
     int seed = 1;
     double tag_size_m = 0.04;
@@ -53,67 +53,70 @@ class RecordCalibrationViews final : public ArmAction {
     double min_spread_deg = 6;
     double settle_s = 2.0;
     double approach_rad = 0.03;
+    bool approach_against_load = true;
     double average_s = 1.5;
     double speed_rad_s = 0.3;
     double stall_s = 4.0;
-    bool balance_wheel = true;
   };
 
-  static const Declaration<RecordCalibrationViews>& declaration() {
+  static Declaration<RecordCalibrationViews> declare() {
     using O = Options;
-    static const auto d =
-        Declaration<RecordCalibrationViews>(
-            "record_calibration_views", exec::NodeKind::kAction,
-            "Finds the tag board in view, then moves the arm through `views` poses that keep it "
-            "in view with their camera rotations spread about two axes in the board's plane, "
-            "and at each pose averages the encoders while the arm stands and takes a frame: the "
-            "data of a chain calibration (solve_calibration)")
-            .param("views", &O::views,
-                   "poses to record (besides the survey pose, which finds the board)", at_least(3))
-            .param("seed", &O::seed, "seeds the random candidate poses", at_least(0))
-            .param("tag_size_m", &O::tag_size_m, "the board's tags' black-border edge", above(0))
-            .param("min_tags", &O::min_tags,
-                   "board tags a frame must show (fewer at the survey: FAILURE target_lost; at a "
-                   "pose: the view is dropped)",
-                   at_least(1))
-            .param("range_rad", &O::range_rad,
-                   "candidate poses: each joint uniform within this of the survey pose", above(0))
-            .param("candidates", &O::candidates, "random candidate poses drawn", at_least(1))
-            .param("max_tilt_deg", &O::max_tilt_deg,
-                   "the optical axis at most this far from the board's normal", above(0))
-            .param("min_distance_m", &O::min_distance_m, "board corners at least this far ahead",
-                   above(0))
-            .param("max_distance_m", &O::max_distance_m, "... and at most this far", above(0))
-            .param("in_view_fraction", &O::in_view_fraction,
-                   "share of the surveyed tag corners a pose must keep in the image", above(0))
-            .param("margin_px", &O::margin_px, "... this far inside its border", at_least(0))
-            .param("clearance_m", &O::clearance_m,
-                   "every joint, the end dock and the camera stay this far above the board's "
-                   "plane, at the poses and on the way",
-                   above(0))
-            .param("min_spread_deg", &O::min_spread_deg,
-                   "the chosen poses' camera rotations must spread this much (standard "
-                   "deviation) about each of two axes in the board's plane, else FAILURE "
-                   "ik_unreachable",
-                   at_least(0))
-            .param("settle_s", &O::settle_s,
-                   "wait this long at a pose before reading (the rig, turned by the move, comes "
-                   "to rest)",
-                   at_least(0))
-            .param("approach_rad", &O::approach_rad,
-                   "reach every pose from this far below in every joint, so that a joint its "
-                   "load does not hold on one side of its gear play rests on the same side at "
-                   "every pose",
-                   at_least(0))
-            .param("average_s", &O::average_s,
-                   "average the encoders this long (every tick) while the arm stands", at_least(0))
-            .param("speed_rad_s", &O::speed_rad_s, "joint speed (largest joint)", above(0))
-            .param("stall_s", &O::stall_s, "fail with arm_stalled after this long without progress",
-                   above(0))
-            .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
-            .output<CalibrationViews>("out", "the blackboard entry for the recorded views")
-            .returns({codes::kTargetLost, codes::kIkUnreachable, codes::kArmStalled});
-    return d;
+    return Declaration<RecordCalibrationViews>(
+               "record_calibration_views",
+               "Finds the tag board in view, then moves the arm through `views` poses that keep it "
+               "in view with their camera rotations spread about two axes in the board's plane, "
+               "and at each pose averages the encoders while the arm stands and takes a frame: the "
+               "data of a chain calibration (solve_calibration)")
+        .param("views", &O::views,
+               "poses to record (besides the survey pose, which finds the board)", at_least(3))
+        .param("seed", &O::seed, "seeds the random candidate poses", at_least(0))
+        .param("tag_size_m", &O::tag_size_m, "the board's tags' black-border edge", above(0))
+        .param("min_tags", &O::min_tags,
+               "board tags a frame must show (fewer at the survey: FAILURE target_lost; at a "
+               "pose: the view is dropped)",
+               at_least(1))
+        .param("range_rad", &O::range_rad,
+               "candidate poses: each joint uniform within this of the survey pose", above(0))
+        .param("candidates", &O::candidates, "random candidate poses drawn", at_least(1))
+        .param("max_tilt_deg", &O::max_tilt_deg,
+               "the optical axis at most this far from the board's normal", above(0))
+        .param("min_distance_m", &O::min_distance_m, "board corners at least this far ahead",
+               above(0))
+        .param("max_distance_m", &O::max_distance_m, "... and at most this far", above(0))
+        .param("in_view_fraction", &O::in_view_fraction,
+               "share of the surveyed tag corners a pose must keep in the image", above(0))
+        .param("margin_px", &O::margin_px, "... this far inside its border", at_least(0))
+        .param("clearance_m", &O::clearance_m,
+               "every joint, the end dock and the camera stay this far above the board's "
+               "plane, at the poses and on the way",
+               above(0))
+        .param("min_spread_deg", &O::min_spread_deg,
+               "the chosen poses' camera rotations must spread this much (standard "
+               "deviation) about each of two axes in the board's plane, else FAILURE "
+               "ik_unreachable",
+               at_least(0))
+        .param("settle_s", &O::settle_s,
+               "wait this long at a pose before reading (the rig, turned by the move, comes "
+               "to rest)",
+               at_least(0))
+        .param("approach_rad", &O::approach_rad,
+               "reach every pose from this far away in every joint (below, or see "
+               "approach_against_load), so that each joint's link rests on a side of its "
+               "gear play the solve can tell",
+               at_least(0))
+        .param("approach_against_load", &O::approach_against_load,
+               "reach each joint moving against its gravity load (the nominal chain's link "
+               "masses) instead of from below: the motor lifts the link onto the flank the "
+               "load then rests it on, so every joint's side of its play is its load's, "
+               "however small the load")
+        .param("average_s", &O::average_s,
+               "average the encoders this long (every tick) while the arm stands", at_least(0))
+        .param("speed_rad_s", &O::speed_rad_s, "joint speed (largest joint)", above(0))
+        .param("stall_s", &O::stall_s, "fail with arm_stalled after this long without progress",
+               above(0))
+        .param("balance_wheel", &O::balance_wheel, kBalanceWheelDoc)
+        .output<CalibrationViews>("out", "the blackboard entry for the recorded views")
+        .returns({codes::kTargetLost, codes::kIkUnreachable, codes::kArmStalled});
   }
 
   RecordCalibrationViews(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
@@ -133,6 +136,7 @@ class RecordCalibrationViews final : public ArmAction {
     result_.pivot_point_m = rig.pivot_point;
     result_.pivot_axis = rig.pivot_axis;
     result_.approach_side = o_.approach_rad > 0 ? -1 : 0;
+    result_.approach_against_load = o_.approach_rad > 0 && o_.approach_against_load;
     vision::TagDetectorOptions d;
     d.tag_size_m = o_.tag_size_m;
     d.refine_photometric = false;  // it would use the very intrinsics being calibrated
@@ -355,18 +359,33 @@ class RecordCalibrationViews final : public ArmAction {
         }
       done[best] = true;
       std::vector<Eigen::VectorXd> way;
-      const Eigen::VectorXd below =
-          chosen[best] - Eigen::VectorXd::Constant(chosen[best].size(), o_.approach_rad);
-      if (!joint_line(at, below, clear, way)) {
+      const Eigen::VectorXd start = approach_start(kin, chosen[best]);
+      if (!joint_line(at, start, clear, way)) {
         way.clear();
         joint_line(at, q0, clear, way);
-        joint_line(q0, below, clear, way);
+        joint_line(q0, start, clear, way);
       }
-      if (o_.approach_rad > 0) joint_line(below, chosen[best], clear, way);
+      if (o_.approach_rad > 0) joint_line(start, chosen[best], clear, way);
       plan_.push_back(std::move(way));
       at = chosen[best];
     }
     return Status::kRunning;
+  }
+
+  // Where the last straight move to pose q starts: approach_rad below q in
+  // every joint, or, with approach_against_load, on the side of each joint
+  // its gravity load pulls towards (the move then lifts the load: a
+  // positive load torque pushes the link ahead of the motor, where the
+  // motor moving down leaves it). The solve's sides (gear_play_sides)
+  // follow the same rule on the same nominal chain.
+  Eigen::VectorXd approach_start(const ChainKinematics& kin, const Eigen::VectorXd& q) const {
+    Eigen::VectorXd side = Eigen::VectorXd::Constant(q.size(), -1.0);
+    if (o_.approach_against_load) {
+      const Eigen::VectorXd tau = docking::gravity_torques(kin, ctx_.robot().chain(), q);
+      for (int j = 0; j < q.size(); ++j)
+        if (tau[j] != 0) side[j] = tau[j] > 0 ? 1 : -1;
+    }
+    return q + o_.approach_rad * side;
   }
 
   // Appends the straight joint line from `from` (excluded) to `to`, a
@@ -402,7 +421,7 @@ class RecordCalibrationViews final : public ArmAction {
 }  // namespace
 
 const NodeDeclaration& record_calibration_views_node() {
-  return RecordCalibrationViews::declaration();
+  return declaration_of<RecordCalibrationViews>();
 }
 
 }  // namespace dock6d::skills::nodes

@@ -15,19 +15,17 @@ using exec::Status;
 
 class SelectTarget final : public exec::SyncActionNode {
  public:
-  // What a mission sets (the meanings are in declaration()).
+  // What a mission sets (the meanings are in declare()).
   struct Options {
     int tag_id = 0;
   };
 
-  static const Declaration<SelectTarget>& declaration() {
+  static Declaration<SelectTarget> declare() {
     using O = Options;
-    static const auto d =
-        Declaration<SelectTarget>("select_target", exec::NodeKind::kAction,
-                                  "Makes the module with this tag the target the skills look for "
-                                  "from now on (a world with several target modules)")
-            .param("tag_id", &O::tag_id, "the target module's tag36h11 id", at_least(0));
-    return d;
+    return Declaration<SelectTarget>("select_target",
+                                     "Makes the module with this tag the target the skills look "
+                                     "for from now on (a world with several target modules)")
+        .param("tag_id", &O::tag_id, "the target module's tag36h11 id", at_least(0));
   }
 
   SelectTarget(exec::NodeArgs& a, SkillContext& ctx, const Options& o)
@@ -50,6 +48,6 @@ class SelectTarget final : public exec::SyncActionNode {
 
 }  // namespace
 
-const NodeDeclaration& select_target_node() { return SelectTarget::declaration(); }
+const NodeDeclaration& select_target_node() { return declaration_of<SelectTarget>(); }
 
 }  // namespace dock6d::skills::nodes

@@ -1,7 +1,9 @@
 // dock6d batch's runner: job plan, child processes J at a time, a crashing
 // or killed child is an error row, results in the same order whatever J,
 // SIGTERM stops the batch and --resume finishes it; shards are disjoint and
-// cover the batch, and merging them gives the whole batch's results.
+// cover the batch, and merging them gives the whole batch's results. A
+// fault matrix runs every row once with each fault file and writes the
+// fault kind x outcome table.
 #include "app/batch.hpp"
 
 #include <gtest/gtest.h>
@@ -18,10 +20,14 @@
 #include <sstream>
 #include <thread>
 
+#include "tests/support/dock6d_cli.hpp"
+
 namespace dock6d::tools {
 namespace {
 
 namespace fs = std::filesystem;
+using dock6d::testing::read_text;
+using dock6d::testing::results_without_wall_time;
 
 const char* kScenarios = R"(scenarios:
   - {name: C-1 near, category: C-1, runs: 3, seed: 1}
@@ -122,8 +128,8 @@ class BatchRunner : public ::testing::Test {
   // times (summary.md's last line) left out: what merged and whole batches
   // must have alike.
   std::string without_wall_time(const std::string& out, const std::string& file) {
-    if (file == "results.csv") return csv_without_wall_time(out);
-    std::string text = testing_read(dir_ / out / file);
+    if (file == "results.csv") return results_without_wall_time(dir_ / out);
+    std::string text = read_text(dir_ / out / file);
     const std::string path = (dir_ / out).string();
     for (std::size_t at; (at = text.find(path)) != std::string::npos;)
       text.replace(at, path.size(), "DIR");
@@ -137,13 +143,6 @@ class BatchRunner : public ::testing::Test {
     return kept;
   }
 
-  static std::string testing_read(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-
   // The seeds the stand-in ran into `out`, in the order they started
   // (with one job at a time), else sorted.
   std::vector<std::string> ran(const std::string& out, bool sorted = false) {
@@ -154,6 +153,18 @@ class BatchRunner : public ::testing::Test {
     return seeds;
   }
 
+  // A thread that sends SIGTERM to this one (the batch's) `delay_ms` after
+  // `file` appears, looking for it every 10 ms, `tries` times at most.
+  static std::thread sigterm_after(const fs::path& file, int tries, int delay_ms) {
+    const pthread_t batch_thread = pthread_self();
+    return std::thread([batch_thread, file, tries, delay_ms] {
+      for (int i = 0; i < tries && !fs::exists(file); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+      pthread_kill(batch_thread, SIGTERM);
+    });
+  }
+
   // merge_main's exit code and what it printed on stderr.
   std::pair<int, std::string> merge(const std::vector<std::string>& shards,
                                     const std::string& out) {
@@ -162,21 +173,6 @@ class BatchRunner : public ::testing::Test {
     ::testing::internal::CaptureStderr();
     const int code = merge_main(dirs, (dir_ / out).string());
     return {code, ::testing::internal::GetCapturedStderr()};
-  }
-
-  // results.csv without the wall-time column, which is the only thing that
-  // may differ between job counts.
-  std::string csv_without_wall_time(const std::string& out) {
-    std::ifstream in(dir_ / out / "results.csv");
-    std::string line, all;
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string field, kept;
-      for (int col = 0; std::getline(ss, field, ','); ++col)
-        if (col != 6) kept += field + ",";
-      all += kept + "\n";
-    }
-    return all;
   }
 
   fs::path dir_;
@@ -197,6 +193,80 @@ TEST_F(BatchRunner, PlansSeedsPerScenarioAndRunOverride) {
   EXPECT_EQ(argv[6], "10");
   o.runs = 4;
   EXPECT_EQ(plan_batch(f, o).size(), 8u);
+}
+
+TEST_F(BatchRunner, AFaultMatrixRunsTheRowsOnceWithEachFileAndTablesTheOutcomes) {
+  fs::create_directories(dir_ / "faults");
+  std::ofstream(dir_ / "faults" / "a_stuck.yaml")
+      << "faults: [{type: wheel_stuck, start_s: 1, duration_s: 2}]\nexpect: docked\n";
+  std::ofstream(dir_ / "faults" / "b_latch.yaml")
+      << "faults: [{type: latch_failure}, {type: target_nudge, impulse_n_s: [0, 0.1, 0]}]\n"
+         "expect: {outcome: stopped, reason: dock_miss, within_s: 20}\n";
+  std::ofstream(dir_ / "faults" / "notes.txt") << "not a fault file\n";
+  auto o = options(1, "matrix");
+  o.fault_files = fault_matrix_files((dir_ / "faults").string());
+  ASSERT_EQ(o.fault_files.size(), 2u);
+  EXPECT_EQ(fs::path(o.fault_files[0]).filename(), "a_stuck.yaml");
+  o.rows = {"C-2 left"};
+  const auto jobs = plan_batch(parse_scenario_text(kScenarios, "s.yaml"), o);
+  ASSERT_EQ(jobs.size(), 4u);  // 2 files x C-2 left's 2 seeds
+  EXPECT_EQ(jobs[0].scenario, "C-2 left");
+  EXPECT_EQ(fs::path(jobs[1].out_dir).lexically_relative(dir_ / "matrix"),
+            fs::path("runs/a_stuck/C-2_left_11"));
+  EXPECT_EQ(jobs[2].faults_file, o.fault_files[1]);
+  const auto argv = child_argv(o, jobs[2]);
+  ASSERT_GE(argv.size(), 2u);
+  EXPECT_EQ(argv[argv.size() - 2], "--faults");
+  EXPECT_EQ(argv.back(), o.fault_files[1]);
+
+  EXPECT_EQ(batch_main(o), 1);  // seed 11 fails dock_miss in both
+  const std::string md = read_text(dir_ / "matrix" / "summary.md");
+  EXPECT_NE(md.find("## Fault matrix"), std::string::npos) << md;
+  EXPECT_NE(
+      md.find("| a_stuck | wheel_stuck | 2 | 1 | dock_miss: 1 | 0 | 0 | 11.5 | docked | 1/2 |"),
+      std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| b_latch | latch_failure, target_nudge | 2 | 1 | dock_miss: 1 | 0 | 0 | 11.5 "
+                    "| stopped: dock_miss by 20 s | 1/2 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("Recoverable faults (expect: docked): 1/2 docked (50.0 %"), std::string::npos);
+  const std::string csv = results_without_wall_time(dir_ / "matrix");
+  EXPECT_NE(csv.find(o.fault_files[1]), std::string::npos);
+  // --resume of the finished matrix keeps every run and writes the same table.
+  const auto before = ran("matrix/runs");
+  o.resume = true;
+  EXPECT_EQ(batch_main(o), 1);
+  EXPECT_EQ(ran("matrix/runs"), before);
+  EXPECT_EQ(results_without_wall_time(dir_ / "matrix"), csv);
+  // A row that is not in the file: exit 2 with a did-you-mean.
+  o.resume = false;
+  o.rows = {"C-2 lef"};
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(batch_main(o), 2);
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("did you mean 'C-2 left'?"),
+            std::string::npos);
+}
+
+TEST(FaultMatrixTable, UnsafeAndErrorRunsCountAsSuchWhateverTheirStatus) {
+  const fs::path f =
+      fs::temp_directory_path() / ("dock6d_matrix_" + std::to_string(getpid()) + ".yaml");
+  std::ofstream(f) << "faults: [{type: module_dead, module: 1}]\n"
+                      "expect: {outcome: stopped, reason: module_dead, within_s: 60}\n";
+  std::vector<RunSummary> runs(4);
+  for (auto& r : runs) r.faults_file = f.string();
+  runs[0].status = "failure", runs[0].failure_reason = "module_dead", runs[0].sim_time_s = 40;
+  runs[1].status = "failure", runs[1].failure_reason = "module_dead", runs[1].sim_time_s = 75;
+  runs[2].status = "success", runs[2].unsafe = true, runs[2].sim_time_s = 50;
+  runs[3].status = "error", runs[3].failure_reason = "crashed";
+  const std::string md = fault_matrix_markdown({f.string()}, runs);
+  // Run 1 stopped too late for its expectation; run 2 docked unsafe.
+  EXPECT_NE(md.find("| module_dead | 4 | 0 | module_dead: 2 | 1 | 1 | 75.0 | stopped: module_dead "
+                    "by 60 s | 1/4 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("Unsafe runs: 1; errors (crash, hang, kill): 1."), std::string::npos) << md;
+  fs::remove(f);
 }
 
 TEST_F(BatchRunner, SeedBaseDrawsDisjointSeedSetsPerRow) {
@@ -233,8 +303,8 @@ TEST_F(BatchRunner, SeedBaseDrawsDisjointSeedSetsPerRow) {
 TEST_F(BatchRunner, CrashingChildIsAnErrorAndResultsDoNotDependOnJobs) {
   ASSERT_EQ(batch_main(options(1, "j1")), 1);  // not every run succeeded
   ASSERT_EQ(batch_main(options(3, "j3")), 1);
-  const std::string one = csv_without_wall_time("j1");
-  EXPECT_EQ(one, csv_without_wall_time("j3"));
+  const std::string one = results_without_wall_time(dir_ / "j1");
+  EXPECT_EQ(one, results_without_wall_time(dir_ / "j3"));
   std::ifstream in(dir_ / "j1" / "results.csv");
   std::string header, row;
   std::getline(in, header);
@@ -272,14 +342,7 @@ TEST_F(BatchRunner, SigtermStopsTheJobsAndRestoresTheHandler) {
   ASSERT_EQ(jobs.size(), 5u);
   // SIGTERM to this thread once the first two children are running (their
   // logs exist), so the batch's handler is in place.
-  const pthread_t batch_thread = pthread_self();
-  std::thread stopper([&] {
-    const fs::path second = fs::path(jobs[1].out_dir) / "run.log";
-    for (int i = 0; i < 500 && !fs::exists(second); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    pthread_kill(batch_thread, SIGTERM);
-  });
+  std::thread stopper = sigterm_after(fs::path(jobs[1].out_dir) / "run.log", 500, 100);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<RunSummary> results = run_batch(jobs, o);
   const double took_s =
@@ -313,6 +376,41 @@ TEST(BatchShards, ParseAcceptsKOfNAndRefusesTheRest) {
   std::string why;
   parse_shard("3/2", &why);
   EXPECT_EQ(why, "'3/2': K must be from 1 to N");
+}
+
+// A batch is of one mission: when the mission or the world file it runs
+// changes under it (an edit, a merge into the working tree), no new run
+// starts, and the runs not started say why (--resume runs them once the file
+// is back).
+TEST_F(BatchRunner, AnInputChangedUnderTheBatchStartsNoNewRun) {
+  std::ofstream(dir_ / "w.yaml") << "world: w\n";
+  for (const std::string file : {"m.yaml", "w.yaml"}) {
+    const std::string out = "changed_" + file;
+    BatchOptions o = options(1, out);
+    o.extra_run_args = {"--world", (dir_ / "w.yaml").string()};
+    const auto jobs = plan_batch(parse_scenario_text(kScenarios, "s.yaml"), o);
+    ASSERT_EQ(jobs.size(), 5u);
+    const std::string before = read_text(dir_ / file);
+    const auto edit = [&](std::size_t done, std::size_t, const RunSummary&) {
+      if (done == 1) std::ofstream(dir_ / file, std::ios::app) << "# edited\n";
+    };
+    ::testing::internal::CaptureStderr();
+    const std::vector<RunSummary> results = run_batch(jobs, o, edit);
+    const std::string said = ::testing::internal::GetCapturedStderr();
+    std::ofstream(dir_ / file) << before;
+    EXPECT_EQ(ran(out), (std::vector<std::string>{"1"})) << file;
+    ASSERT_EQ(results.size(), 5u);
+    EXPECT_EQ(results[0].status, "success");
+    const std::string what = file == "m.yaml" ? "the mission file " : "the world file ";
+    for (std::size_t i = 1; i < results.size(); ++i) {
+      EXPECT_EQ(results[i].failure_reason, "interrupted") << file << " " << i;
+      EXPECT_NE(results[i].failure_message.find("not run: " + what + (dir_ / file).string() +
+                                                " changed under the batch"),
+                std::string::npos)
+          << results[i].failure_message;
+    }
+    EXPECT_NE(said.find("no new run starts"), std::string::npos) << said;
+  }
 }
 
 TEST_F(BatchRunner, ShardsAreDisjointAndCoverTheBatchRunForRun) {
@@ -439,21 +537,14 @@ TEST_F(BatchRunner, ResumeAfterSigtermGivesTheUninterruptedResults) {
   const auto jobs = plan_batch(parse_scenario_text(kScenarios, "s.yaml"), o);
   // SIGTERM once the third run (seed 3) has started: seed 1 has finished,
   // seed 2 has crashed, seed 3 is stopped, 10 and 11 never start.
-  const pthread_t batch_thread = pthread_self();
-  std::thread stopper([&] {
-    const fs::path third = fs::path(jobs[2].out_dir) / "summary.json";
-    for (int i = 0; i < 1000 && !fs::exists(third); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    pthread_kill(batch_thread, SIGTERM);
-  });
+  std::thread stopper = sigterm_after(fs::path(jobs[2].out_dir) / "summary.json", 1000, 100);
   ::testing::internal::CaptureStdout();
   EXPECT_EQ(batch_main(o), 1);
   const std::string said = ::testing::internal::GetCapturedStdout();
   stopper.join();
   EXPECT_NE(said.find("interrupted, 3 runs not finished"), std::string::npos) << said;
   EXPECT_EQ(ran("stopped"), (std::vector<std::string>{"1", "2", "3"}));
-  const std::string stopped_csv = csv_without_wall_time("stopped");
+  const std::string stopped_csv = results_without_wall_time(dir_ / "stopped");
   EXPECT_NE(stopped_csv.find("C-1 near,C-1,3,error,interrupted,"), std::string::npos)
       << stopped_csv;
   EXPECT_NE(stopped_csv.find("C-2 left,C-2,11,error,interrupted,"), std::string::npos);
@@ -484,19 +575,13 @@ TEST_F(BatchRunner, ARunTheBatchStoppedIsRunAgainWhateverItsSummarySays) {
   fs::permissions(dir_ / "late_run", fs::perms::owner_all);
   auto o = options(1, "late");
   o.executable = (dir_ / "late_run").string();
-  const pthread_t batch_thread = pthread_self();
-  std::thread stopper([&] {
-    for (int i = 0; i < 1000 && !fs::exists(dir_ / "late" / "ran.log"); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    pthread_kill(batch_thread, SIGTERM);
-  });
+  std::thread stopper = sigterm_after(dir_ / "late" / "ran.log", 1000, 200);
   EXPECT_EQ(batch_main(o), 1);
   stopper.join();
   EXPECT_EQ(read_summary_json((dir_ / "late" / "runs" / "C-1_near_1" / "summary.json").string())
                 .failure_reason,
             "not_held");  // the run's own word: a finished failure
-  EXPECT_NE(csv_without_wall_time("late").find("C-1 near,C-1,1,error,interrupted,"),
+  EXPECT_NE(results_without_wall_time(dir_ / "late").find("C-1 near,C-1,1,error,interrupted,"),
             std::string::npos);
   o.executable = (dir_ / "fake_run").string();
   o.resume = true;
