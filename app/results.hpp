@@ -40,8 +40,8 @@ struct RunSummary {
   int modules_aggregated = 0;
   int final_dof = 0;
   std::vector<std::pair<std::string, double>> phase_times_s;
-  std::string drawn_from;      // C-4: the row the placement was drawn from
-  bool interrupted = false;    // stopped by SIGINT/SIGTERM
+  std::string drawn_from;    // C-4: the row the placement was drawn from
+  bool interrupted = false;  // stopped by SIGINT/SIGTERM
   // The evaluator's unsafe verdict from ground truth (app/evaluator.hpp
   // UnsafeJudge): a joint or the wheel past its limit, the rig past its
   // speed limit, the target knocked over, the arm pressing on it unlatched.

@@ -121,7 +121,8 @@ TEST(ScenarioFile, ErrorsCarryFileLineColumn) {
       error_of("scenarios:\n  - name: a\n    category: C-1\n    rig_strat_deg: 3\n"),
       "s.yaml:4:5: unknown key 'rig_strat_deg' in a scenario (expected one of: name, category, "
       "setting, target, on_wedge, wedge_angle_deg, wedge_footprint_m, rig_start_deg, "
-      "arm_start_deg, noise, runs, seed, time_limit_s, random_from, random_rig_offset_deg, jitter; "
+      "arm_start_deg, noise, runs, seed, time_limit_s, random_from, random_rig_offset_deg, jitter, "
+      "targets; "
       "did you mean 'rig_start_deg'?)");
   EXPECT_EQ(error_of("scenarios:\n  - name: a\n    category: C-3\n    wedge_angle_deg: 60\n"),
             "s.yaml:4:22: 'wedge_angle_deg' is 60 deg (expected a number in [0, 60) (deg))");

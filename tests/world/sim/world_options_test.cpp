@@ -208,15 +208,15 @@ TEST(WorldOptions, BadTargetsListsAreErrorsAtTheirPlace) {
                "targets:\n"
                "  - {tag_id: 1, position_m: [0.5, 0.0, 0.0]}\n"
                "  - {tag_id: 1, position_m: [0.0, 0.5, 0.0]}\n",
-               "3:13", "'targets[1].tag_id' 1 is also targets[0]'s");
+               "3:14", "'targets[1].tag_id' 1 is also targets[0]'s");
   expect_error("overlap.yaml",
                "targets:\n"
                "  - {tag_id: 0, position_m: [0.5, 0.0, 0.0]}\n"
                "  - {tag_id: 1, position_m: [0.55, 0.0, 0.0]}\n",
-               "3:28", "'targets[1]' overlaps targets[0]: their centres are 0.050 m apart");
+               "3:29", "'targets[1]' overlaps targets[0]: their centres are 0.050 m apart");
   expect_error("empty.yaml", "targets: []\n", "1:10", "'targets' must be a non-empty list");
   expect_error("no_place.yaml", "targets:\n  - {tag_id: 0}\n", "2:5", "position_m");
-  expect_error("bad_id.yaml", "targets:\n  - {tag_id: 600, position_m: [0.5, 0, 0]}\n", "2:15",
+  expect_error("bad_id.yaml", "targets:\n  - {tag_id: 600, position_m: [0.5, 0, 0]}\n", "2:14",
                "tag_id");
   expect_error("wedge.yaml",
                "targets:\n"
