@@ -44,7 +44,7 @@ tree:
     # first six joints as at the start (the camera, on the arm's own end
     # module, looks down), the new module turned aside out of the camera's
     # view. stow returns here from now on.
-    - aggregate: {search_pose_deg: [-60, 0, 85, 60, 0, -85, 90, 0, 0]}
+    - aggregate: {search_pose_deg: [-60, 0, 85, 60, 0, -85, 90, 0, 0], path: "{path}"}
     # --- the second module (tag 1), found and docked by the 9-DOF arm ---
     - select_target: {tag_id: 1}
     - recover:

@@ -11,6 +11,7 @@
 #include "skills/docking/dock_path.hpp"
 #include "skills/docking/reach_path.hpp"
 #include "skills/nodes/all_nodes.hpp"
+#include "skills/nodes/blackboard_types.hpp"
 #include "skills/nodes/robot_action.hpp"
 #include "skills/plan/ik_solver.hpp"
 
@@ -49,11 +50,17 @@ class Aggregate final : public ArmNode<AggregateOptions> {
                "there from then on (empty: the reach)")
         .param("search_pose_speed_rad_s", &AggregateOptions::search_pose_speed_rad_s,
                "joint speed on the way to search_pose_deg", above(0))
+        .input<DockPath>("path",
+                         "with search_pose_deg: the dock path the module was docked along (e.g. "
+                         "\"{path}\"): the arm backs out along it, the new module's joints held, "
+                         "before it turns to the search pose")
+        .optional()
         .returns({codes::kAggregateFailed, codes::kIkUnreachable, codes::kLiftFailed,
                   codes::kArmStalled});
   }
 
   Aggregate(exec::NodeArgs& a, SkillContext& ctx, const Options& o) : ArmNode(a, ctx, o) {
+    if (a.has("path")) path_ = a.input<DockPath>("path");
     const std::vector<double>& p = o.reach_position_m;
     const std::vector<double>& r = o.reach_rpy_deg;
     if (p.size() != 3 || r.size() != 3)
@@ -86,6 +93,7 @@ class Aggregate final : public ArmNode<AggregateOptions> {
     // targets): the end dock is free again after the aggregation; only a
     // module still latched can come off while the arm moves.
     latched_after_ = robot.dock_status().latched;
+    first_carried_ = static_cast<int>(before.modules.size());
     if (!o_.move) return Status::kSuccess;
     if (!o_.search_pose_deg.empty()) return start_search_pose(after);
     const ChainKinematics& kin = kin_.get(after);
@@ -162,18 +170,104 @@ class Aggregate final : public ArmNode<AggregateOptions> {
     if (!kin.within_limits(goal))
       return fail(codes::kIkUnreachable, "search_pose_deg is outside the joint limits");
     const Eigen::VectorXd q = robot.joint_positions();
-    const int n = std::max(4, static_cast<int>(std::ceil((goal - q).cwiseAbs().maxCoeff() / 0.05)));
-    std::vector<Eigen::VectorXd> waypoints;
-    for (int i = 1; i <= n; ++i) waypoints.push_back(q + (goal - q) * (static_cast<double>(i) / n));
-    ctx_.set_start_joints(goal);
+    // The straight joint-space line, proposed to the reach planner with the
+    // grown chain: taken when it keeps the carried modules' gravity load,
+    // the floor, the bar and their own boxes within the limits, at the
+    // planner's gravity-aware speed; otherwise the planner's own way to the
+    // same end-dock pose (and that goal becomes the search pose).
+    std::vector<Eigen::VectorXd> proposed;
+    Eigen::VectorXd from = q;
+    back_out(q, proposed);
+    if (!proposed.empty()) from = proposed.back();
+    const int n =
+        std::max(4, static_cast<int>(std::ceil((goal - from).cwiseAbs().maxCoeff() / 0.03)));
+    for (int i = 1; i <= n; ++i)
+      proposed.push_back(from + (goal - from) * (static_cast<double>(i) / n));
+    auto solver = plan::make_ik_solver("fast", kin);
+    docking::ReachPathOptions ro;
+    ro.speed_rad_s = o_.search_pose_speed_rad_s;
+    ro.first_carried_module = first_carried_;
+    std::string why;
+    const std::optional<docking::ReachPath> path =
+        docking::plan_reach_path(kin, after, *solver, kin.end_dock(goal), q, ro, &why, proposed);
+    if (!path || !path->proposed) {
+      // What binds on the proposed way: the lowest and highest box of the
+      // modules past the first, the gravity load and the carried modules'
+      // box contacts, at the start, on the way (worst) and at the goal.
+      double low = 1e9, high = -1e9, load = 0;
+      int touch = 0;
+      for (const auto& w : proposed) {
+        const Eigen::Vector2d z = docking::box_z_range(kin, after, w, 1);
+        low = std::min(low, z.x()), high = std::max(high, z.y());
+        load = std::max(load, docking::gravity_torque_ratio(kin, after, w));
+        touch = std::max(touch, docking::carried_module_contacts(kin, after, w, first_carried_,
+                                                                 ro.self_clearance_m));
+      }
+      const Eigen::Vector2d z0 = docking::box_z_range(kin, after, q, 0);
+      const Eigen::Vector2d zg = docking::box_z_range(kin, after, goal, 1);
+      context().log("warn", *this,
+                    fmt::format("the proposed way to the search pose leaves the limits: boxes "
+                                "past the first module from z {:.3f} to {:.3f} m on the way "
+                                "({:.3f} to {:.3f} m at the goal; the lowest box at the start "
+                                "{:.3f} m), gravity load up to {:.0f} %, {} box contacts",
+                                low, high, zg.x(), zg.y(), z0.x(), load * 100, touch));
+    }
+    if (!path) return fail(codes::kIkUnreachable, "to the search pose: " + why);
+    ctx_.set_start_joints(path->goal);
+    // The proposed line keeps its speed in the planner; a heavy load halves it here too.
+    const double speed = path->proposed && path->worst_torque_ratio > ro.slow_torque_ratio
+                             ? path->speed_rad_s / 2
+                             : path->speed_rad_s;
     context().log("info", *this,
-                  fmt::format("to the {}-DOF arm's search pose ({} waypoints)", after.dof(), n));
-    follower_.start(std::move(waypoints), {.speed_rad_s = o_.search_pose_speed_rad_s}, robot.now());
+                  fmt::format("to the {}-DOF arm's search pose ({} waypoints, {}, gravity load "
+                              "{:.0f} % of a joint's limit, {:.2f} rad/s)",
+                              after.dof(), path->waypoints.size(),
+                              path->proposed ? "the straight line" : "a planned goal",
+                              path->worst_torque_ratio * 100, speed));
+    std::vector<Eigen::VectorXd> waypoints = path->waypoints;
+    follower_.start(std::move(waypoints), {.speed_rad_s = speed}, robot.now());
     return Status::kRunning;
   }
 
+  // Back out along the dock path the module was docked along (newest first,
+  // from its waypoint nearest the arm's first joints), the carried module's
+  // joints held where they are; nothing when there is no path or the arm is
+  // not on it.
+  void back_out(const Eigen::VectorXd& q, std::vector<Eigen::VectorXd>& out) {
+    if (!path_.is_reference()) return;
+    const DockPath* p = nullptr;
+    try {
+      p = &path_.get();
+    } catch (const exec::NodeFailure&) {
+      return;
+    }
+    std::vector<const Eigen::VectorXd*> way;
+    for (const auto& w : p->transit) way.push_back(&w);
+    for (const auto& w : p->approach) way.push_back(&w);
+    std::size_t nearest = way.size();
+    double best = 0.6;
+    for (std::size_t i = 0; i < way.size(); ++i) {
+      const auto k = way[i]->size();
+      if (k >= q.size()) return;
+      const double d = (*way[i] - q.head(k)).cwiseAbs().maxCoeff();
+      if (d < best) best = d, nearest = i;
+    }
+    if (nearest == way.size()) return;
+    context().log("info", *this,
+                  fmt::format("back along the dock path from its waypoint {} of {}, the new "
+                              "module's joints held",
+                              nearest + 1, way.size()));
+    for (std::size_t i = nearest + 1; i-- > 0;) {
+      Eigen::VectorXd w = q;
+      w.head(way[i]->size()) = *way[i];
+      out.push_back(w);
+    }
+  }
+
+  exec::Input<DockPath> path_;
   Pose reach_ = Pose::Identity();
   bool latched_after_ = true;
+  int first_carried_ = -1;
 };
 }  // namespace
 
