@@ -42,9 +42,13 @@ tree:
     - lift: {height_m: 0.05, hold_s: 1.0}
     # 6 -> 9 DOF; then, instead of a reach, the 9-DOF arm's search pose: the
     # first six joints as at the start (the camera, on the arm's own end
-    # module, looks down), the new module turned aside out of the camera's
-    # view. stow returns here from now on.
-    - aggregate: {search_pose_deg: [-60, 0, 85, 60, 0, -85, 90, 0, 0], path: "{path}"}
+    # module, looks down), the new module bent aside at its far pitch joint
+    # (the pitch next to the latched docks turns only about 27 deg free).
+    # The way there: back up the dock path's approach, the first joints,
+    # then the new module's joints, checked by the reach planner with the
+    # grown chain (else its own goal for the same end-dock pose). stow
+    # returns here from now on.
+    - aggregate: {search_pose_deg: [-60, 0, 85, 60, 0, -85, 20, 0, 90], path: "{path}"}
     # --- the second module (tag 1), found and docked by the 9-DOF arm ---
     - select_target: {tag_id: 1}
     - recover:

@@ -94,6 +94,7 @@ class Aggregate final : public ArmNode<AggregateOptions> {
     // module still latched can come off while the arm moves.
     latched_after_ = robot.dock_status().latched;
     first_carried_ = static_cast<int>(before.modules.size());
+    kin_first_dof_ = before.dof();
     if (!o_.move) return Status::kSuccess;
     if (!o_.search_pose_deg.empty()) return start_search_pose(after);
     const ChainKinematics& kin = kin_.get(after);
@@ -179,10 +180,18 @@ class Aggregate final : public ArmNode<AggregateOptions> {
     Eigen::VectorXd from = q;
     back_out(q, proposed);
     if (!proposed.empty()) from = proposed.back();
-    const int n =
-        std::max(4, static_cast<int>(std::ceil((goal - from).cwiseAbs().maxCoeff() / 0.03)));
-    for (int i = 1; i <= n; ++i)
-      proposed.push_back(from + (goal - from) * (static_cast<double>(i) / n));
+    // Then the arm's first joints to the search pose, the new module still
+    // hanging as it was carried, and last the new module's joints.
+    Eigen::VectorXd mid = goal;
+    mid.tail(goal.size() - kin_first_dof_) = from.tail(goal.size() - kin_first_dof_);
+    const std::size_t back = proposed.size();
+    for (const Eigen::VectorXd* to : {&mid, &goal}) {
+      const Eigen::VectorXd a = proposed.empty() ? q : proposed.back();
+      const int n =
+          std::max(4, static_cast<int>(std::ceil((*to - a).cwiseAbs().maxCoeff() / 0.03)));
+      for (int i = 1; i <= n; ++i) proposed.push_back(a + (*to - a) * (static_cast<double>(i) / n));
+    }
+    const std::size_t turn = proposed.size() - (proposed.size() - back) / 2;
     auto solver = plan::make_ik_solver("fast", kin);
     docking::ReachPathOptions ro;
     ro.speed_rad_s = o_.search_pose_speed_rad_s;
@@ -194,23 +203,28 @@ class Aggregate final : public ArmNode<AggregateOptions> {
       // What binds on the proposed way: the lowest and highest box of the
       // modules past the first, the gravity load and the carried modules'
       // box contacts, at the start, on the way (worst) and at the goal.
-      double low = 1e9, high = -1e9, load = 0;
-      int touch = 0;
-      for (const auto& w : proposed) {
-        const Eigen::Vector2d z = docking::box_z_range(kin, after, w, 1);
-        low = std::min(low, z.x()), high = std::max(high, z.y());
-        load = std::max(load, docking::gravity_torque_ratio(kin, after, w));
-        touch = std::max(touch, docking::carried_module_contacts(kin, after, w, first_carried_,
-                                                                 ro.self_clearance_m));
-      }
       const Eigen::Vector2d z0 = docking::box_z_range(kin, after, q, 0);
-      const Eigen::Vector2d zg = docking::box_z_range(kin, after, goal, 1);
-      context().log("warn", *this,
-                    fmt::format("the proposed way to the search pose leaves the limits: boxes "
-                                "past the first module from z {:.3f} to {:.3f} m on the way "
-                                "({:.3f} to {:.3f} m at the goal; the lowest box at the start "
-                                "{:.3f} m), gravity load up to {:.0f} %, {} box contacts",
-                                low, high, zg.x(), zg.y(), z0.x(), load * 100, touch));
+      const std::size_t ends[] = {back, turn, proposed.size()};
+      const char* names[] = {"back out", "first joints", "new module's joints"};
+      std::size_t i0 = 0;
+      for (int st = 0; st < 3; ++st) {
+        double low = 1e9, high = -1e9, load = 0;
+        int touch = 0;
+        for (std::size_t i = i0; i < ends[st]; ++i) {
+          const Eigen::VectorXd& w = proposed[i];
+          const Eigen::Vector2d z = docking::box_z_range(kin, after, w, 1);
+          low = std::min(low, z.x()), high = std::max(high, z.y());
+          load = std::max(load, docking::gravity_torque_ratio(kin, after, w));
+          touch = std::max(touch, docking::carried_module_contacts(kin, after, w, first_carried_,
+                                                                   ro.self_clearance_m));
+        }
+        i0 = ends[st];
+        context().log("warn", *this,
+                      fmt::format("the way to the search pose, {}: boxes past the first module "
+                                  "from z {:.3f} to {:.3f} m (the lowest box at the start {:.3f} "
+                                  "m), gravity load up to {:.0f} %, {} box contacts",
+                                  names[st], low, high, z0.x(), load * 100, touch));
+      }
     }
     if (!path) return fail(codes::kIkUnreachable, "to the search pose: " + why);
     ctx_.set_start_joints(path->goal);
@@ -229,8 +243,8 @@ class Aggregate final : public ArmNode<AggregateOptions> {
     return Status::kRunning;
   }
 
-  // Back out along the dock path the module was docked along (newest first,
-  // from its waypoint nearest the arm's first joints), the carried module's
+  // Back out along the dock path's approach the module was docked along
+  // (newest first, from its waypoint nearest the arm's first joints), the carried module's
   // joints held where they are; nothing when there is no path or the arm is
   // not on it.
   void back_out(const Eigen::VectorXd& q, std::vector<Eigen::VectorXd>& out) {
@@ -241,8 +255,10 @@ class Aggregate final : public ArmNode<AggregateOptions> {
     } catch (const exec::NodeFailure&) {
       return;
     }
+    // Only the approach (up the dock axis): the transit, with the new
+    // module hanging from the end dock, overloads the joints and sweeps the
+    // module to the bar (seed 1 of twice near: 116 % of a joint's limit).
     std::vector<const Eigen::VectorXd*> way;
-    for (const auto& w : p->transit) way.push_back(&w);
     for (const auto& w : p->approach) way.push_back(&w);
     std::size_t nearest = way.size();
     double best = 0.6;
@@ -268,6 +284,7 @@ class Aggregate final : public ArmNode<AggregateOptions> {
   Pose reach_ = Pose::Identity();
   bool latched_after_ = true;
   int first_carried_ = -1;
+  int kin_first_dof_ = 0;
 };
 }  // namespace
 
