@@ -48,7 +48,9 @@ tree:
     # then the new module's joints, checked by the reach planner with the
     # grown chain (else its own goal for the same end-dock pose). stow
     # returns here from now on.
-    - aggregate: {search_pose_deg: [-60, 0, 85, 60, 0, -85, 20, 0, 90], path: "{path}"}
+    - aggregate:
+        search_pose_deg: [-89, -10, 87, 64, 102, 17, -20, 0, 0]
+        search_via_deg: [-6, 88, -31, -26, -128, -17, -22, 91, -18]
     # --- the second module (tag 1), found and docked by the 9-DOF arm ---
     - select_target: {tag_id: 1}
     - recover:

@@ -25,7 +25,9 @@ struct AggregateOptions : ArmOptions {
   double speed_rad_s = 0.3;
   bool move = true;
   std::vector<double> search_pose_deg = {};
+  std::vector<double> search_via_deg = {};
   double search_pose_speed_rad_s = 0.3;
+  double search_camera_tol_m = 0.005;
 };
 
 class Aggregate final : public ArmNode<AggregateOptions> {
@@ -48,6 +50,15 @@ class Aggregate final : public ArmNode<AggregateOptions> {
                "instead of the reach: the grown arm's joint angles to go to (one per joint "
                "of the grown arm), its search pose for the next module; `stow` returns "
                "there from then on (empty: the reach)")
+        .param("search_via_deg", &AggregateOptions::search_via_deg,
+               "with search_pose_deg: joint angles of the grown arm that the way there "
+               "passes through (straight joint-space lines to it and on), instead of backing "
+               "out along `path` and turning the first joints first (empty: that way)")
+        .param("search_camera_tol_m", &AggregateOptions::search_camera_tol_m,
+               "with search_pose_deg: a goal the reach planner finds instead is taken only "
+               "if it puts the camera within this of where search_pose_deg does (else "
+               "ik_unreachable: a search from elsewhere would not see the next module)",
+               above(0))
         .param("search_pose_speed_rad_s", &AggregateOptions::search_pose_speed_rad_s,
                "joint speed on the way to search_pose_deg", above(0))
         .input<DockPath>("path",
@@ -178,12 +189,24 @@ class Aggregate final : public ArmNode<AggregateOptions> {
     // same end-dock pose (and that goal becomes the search pose).
     std::vector<Eigen::VectorXd> proposed;
     Eigen::VectorXd from = q;
-    back_out(q, proposed);
-    if (!proposed.empty()) from = proposed.back();
-    // Then the arm's first joints to the search pose, the new module still
-    // hanging as it was carried, and last the new module's joints.
     Eigen::VectorXd mid = goal;
-    mid.tail(goal.size() - kin_first_dof_) = from.tail(goal.size() - kin_first_dof_);
+    if (!o_.search_via_deg.empty()) {
+      // The mission's way: through the via pose.
+      if (static_cast<int>(o_.search_via_deg.size()) != after.dof())
+        return fail(codes::kIkUnreachable,
+                    fmt::format("search_via_deg has {} angles, the grown arm {} joints",
+                                o_.search_via_deg.size(), after.dof()));
+      for (int i = 0; i < after.dof(); ++i)
+        mid[i] = o_.search_via_deg[static_cast<std::size_t>(i)] * M_PI / 180;
+      if (!kin.within_limits(mid))
+        return fail(codes::kIkUnreachable, "search_via_deg is outside the joint limits");
+    } else {
+      back_out(q, proposed);
+      if (!proposed.empty()) from = proposed.back();
+      // Then the arm's first joints to the search pose, the new module still
+      // hanging as it was carried, and last the new module's joints.
+      mid.tail(goal.size() - kin_first_dof_) = from.tail(goal.size() - kin_first_dof_);
+    }
     const std::size_t back = proposed.size();
     for (const Eigen::VectorXd* to : {&mid, &goal}) {
       const Eigen::VectorXd a = proposed.empty() ? q : proposed.back();
@@ -205,7 +228,9 @@ class Aggregate final : public ArmNode<AggregateOptions> {
       // box contacts, at the start, on the way (worst) and at the goal.
       const Eigen::Vector2d z0 = docking::box_z_range(kin, after, q, 0);
       const std::size_t ends[] = {back, turn, proposed.size()};
-      const char* names[] = {"back out", "first joints", "new module's joints"};
+      const bool via = !o_.search_via_deg.empty();
+      const char* names[] = {"back out", via ? "to the via pose" : "first joints",
+                             via ? "on to the search pose" : "new module's joints"};
       std::size_t i0 = 0;
       for (int st = 0; st < 3; ++st) {
         double low = 1e9, high = -1e9, load = 0;
@@ -227,6 +252,20 @@ class Aggregate final : public ArmNode<AggregateOptions> {
       }
     }
     if (!path) return fail(codes::kIkUnreachable, "to the search pose: " + why);
+    if (!path->proposed) {
+      // The planner's goal reaches the same end-dock pose, but the camera
+      // sits on the arm's own end module, not on the grown arm's end: a goal
+      // that moves it would search from elsewhere (seed 1 of twice near:
+      // 1600 s of search never saw the next marker).
+      const double moved_m =
+          (kin.camera(path->goal).translation() - kin.camera(goal).translation()).norm();
+      if (moved_m > o_.search_camera_tol_m)
+        return fail(codes::kIkUnreachable,
+                    fmt::format("to the search pose: no way there keeps the reach planner's "
+                                "limits, and its own goal for the same end-dock pose puts the "
+                                "camera {:.0f} mm from where search_pose_deg does",
+                                moved_m * 1000));
+    }
     ctx_.set_start_joints(path->goal);
     // The proposed line keeps its speed in the planner; a heavy load halves it here too.
     const double speed = path->proposed && path->worst_torque_ratio > ro.slow_torque_ratio
