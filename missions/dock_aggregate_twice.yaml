@@ -74,5 +74,5 @@ tree:
     - lift: {height_m: 0.05, hold_s: 1.0}
     # 9 -> 12 DOF, and the reach: 0.60 m from the arm base, past the 9-DOF
     # arm's 0.52 m (three modules of 0.168 m and the bracket).
-    - aggregate: {reach_position_m: [0.0, 0.45, -0.40], reach_rpy_deg: [180, 0, 0]}
+    - aggregate: {reach_position_m: [0.0, -0.20, -0.38], reach_rpy_deg: [180, 0, 0]}
     - wait: {duration_s: 1.0}
