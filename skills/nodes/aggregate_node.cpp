@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <random>
 #include <vector>
 
 #include "skills/docking/dock_path.hpp"
@@ -26,6 +27,7 @@ struct AggregateOptions : ArmOptions {
   bool move = true;
   std::vector<double> search_pose_deg = {};
   std::vector<double> search_via_deg = {};
+  int search_via_tries = 3000;
   double search_pose_speed_rad_s = 0.3;
   double search_camera_tol_m = 0.005;
 };
@@ -54,6 +56,11 @@ class Aggregate final : public ArmNode<AggregateOptions> {
                "with search_pose_deg: joint angles of the grown arm that the way there "
                "passes through (straight joint-space lines to it and on), instead of backing "
                "out along `path` and turning the first joints first (empty: that way)")
+        .param("search_via_tries", &AggregateOptions::search_via_tries,
+               "with search_pose_deg: when the reach planner refuses the way there, this "
+               "many seeded via poses are tried (from the joints as they are; the first whose "
+               "way keeps the planner's limits is taken; 0: none)",
+               at_least(0))
         .param("search_camera_tol_m", &AggregateOptions::search_camera_tol_m,
                "with search_pose_deg: a goal the reach planner finds instead is taken only "
                "if it puts the camera within this of where search_pose_deg does (else "
@@ -208,20 +215,28 @@ class Aggregate final : public ArmNode<AggregateOptions> {
       mid.tail(goal.size() - kin_first_dof_) = from.tail(goal.size() - kin_first_dof_);
     }
     const std::size_t back = proposed.size();
-    for (const Eigen::VectorXd* to : {&mid, &goal}) {
-      const Eigen::VectorXd a = proposed.empty() ? q : proposed.back();
-      const int n =
-          std::max(4, static_cast<int>(std::ceil((*to - a).cwiseAbs().maxCoeff() / 0.03)));
-      for (int i = 1; i <= n; ++i) proposed.push_back(a + (*to - a) * (static_cast<double>(i) / n));
-    }
+    for (const Eigen::VectorXd* to : {&mid, &goal})
+      append_joint_line(proposed.empty() ? q : proposed.back(), *to, proposed);
     const std::size_t turn = proposed.size() - (proposed.size() - back) / 2;
     auto solver = plan::make_ik_solver("fast", kin);
     docking::ReachPathOptions ro;
     ro.speed_rad_s = o_.search_pose_speed_rad_s;
     ro.first_carried_module = first_carried_;
     std::string why;
-    const std::optional<docking::ReachPath> path =
+    std::optional<docking::ReachPath> path =
         docking::plan_reach_path(kin, after, *solver, kin.end_dock(goal), q, ro, &why, proposed);
+    if ((!path || !path->proposed) && o_.search_via_tries > 0) {
+      int tries = 0;
+      std::optional<docking::ReachPath> via = search_via(kin, after, *solver, q, goal, ro, &tries);
+      context().log("info", *this,
+                    via ? fmt::format("the proposed way to the search pose is refused; a via pose "
+                                      "whose way keeps the limits found in {} tries",
+                                      tries)
+                        : fmt::format("the proposed way to the search pose is refused, and none "
+                                      "of {} via poses keeps the limits",
+                                      tries));
+      if (via) path = std::move(via);
+    }
     if (!path || !path->proposed) {
       // What binds on the proposed way: the lowest and highest box of the
       // modules past the first, the gravity load and the carried modules'
@@ -280,6 +295,52 @@ class Aggregate final : public ArmNode<AggregateOptions> {
     std::vector<Eigen::VectorXd> waypoints = path->waypoints;
     follower_.start(std::move(waypoints), {.speed_rad_s = speed}, robot.now());
     return Status::kRunning;
+  }
+
+  // Straight joint-space lines, a waypoint every 0.03 rad of the joint that
+  // turns most (at least 4). `a` by value: it may be out.back().
+  static void append_joint_line(const Eigen::VectorXd a, const Eigen::VectorXd& b,
+                                std::vector<Eigen::VectorXd>& out) {
+    const int n = std::max(4, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / 0.03)));
+    for (int i = 1; i <= n; ++i) out.push_back(a + (b - a) * (static_cast<double>(i) / n));
+  }
+
+  // Seeded via poses v (a fixed stream: the run stays deterministic) for
+  // the way q -> v -> goal, each checked by the reach planner as the
+  // proposed move; the first it takes. A via draws every joint within its
+  // limits, the joints either side of the newest latched dock within 25 deg
+  // (they turn about 27 deg free), every second one the first joint between
+  // its start and goal, every third one the new module's joints at the goal.
+  std::optional<docking::ReachPath> search_via(const ChainKinematics& kin,
+                                               const world::model::Chain& chain,
+                                               plan::IkSolver& solver, const Eigen::VectorXd& q,
+                                               const Eigen::VectorXd& goal,
+                                               docking::ReachPathOptions ro, int* tries) {
+    ro.seeds = 0;  // only the proposed way is of interest
+    std::mt19937_64 rng(11);
+    const auto unit = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+    const int n = kin.dof();
+    for (*tries = 1; *tries <= o_.search_via_tries; ++*tries) {
+      const int t = *tries - 1;
+      Eigen::VectorXd v(n);
+      for (int k = 0; k < n; ++k) {
+        const double lo = std::max(kin.lower()[k], -M_PI), hi = std::min(kin.upper()[k], M_PI);
+        v[k] = lo + unit() * (hi - lo);
+      }
+      for (const int k : {kin_first_dof_ - 1, kin_first_dof_})
+        if (k >= 0 && k < n) v[k] = (unit() - 0.5) * 50 * M_PI / 180;
+      if (t % 2) v[0] = q[0] + unit() * (goal[0] - q[0]);
+      if (t % 3 == 0) v.tail(n - kin_first_dof_) = goal.tail(n - kin_first_dof_);
+      std::vector<Eigen::VectorXd> way;
+      append_joint_line(q, v, way);
+      append_joint_line(v, goal, way);
+      std::string unused;
+      std::optional<docking::ReachPath> p =
+          docking::plan_reach_path(kin, chain, solver, kin.end_dock(goal), q, ro, &unused, way);
+      if (p && p->proposed) return p;
+    }
+    *tries = o_.search_via_tries;
+    return std::nullopt;
   }
 
   // Back out along the dock path's approach the module was docked along
