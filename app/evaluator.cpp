@@ -202,6 +202,15 @@ std::vector<std::string> UnsafeJudge::reasons() const {
 Evaluator::Evaluator(const world::GroundTruth& truth, EvaluatorOptions options)
     : truth_(truth), options_(options) {}
 
+void Evaluator::observe_chain() {
+  const int dof = truth_.truth().arm_dof;
+  Verdict& v = verdict_;
+  if (v.start_dof == 0 || dof <= v.final_dof) return;
+  v.modules_aggregated += 1;
+  v.aggregate_times_s.push_back(v.last_time_s);
+  v.final_dof = dof;
+}
+
 void Evaluator::observe() {
   last_ = truth_.truth();
   const world::TruthSnapshot& t = last_;

@@ -150,6 +150,10 @@ class Evaluator {
   explicit Evaluator(const world::GroundTruth& truth, EvaluatorOptions options = {});
   // Samples the ground truth once.
   void observe();
+  // Counts an aggregation the last observe() has not seen (the arm's chain
+  // grew in the tick the mission ended in); nothing else of the verdict
+  // changes.
+  void observe_chain();
   Verdict verdict() const { return verdict_; }
   const EvaluatorOptions& options() const { return options_; }
   // The snapshot the last observe() took.

@@ -397,6 +397,9 @@ class MissionLoop {
     MissionOutcome out = tick_until_done(time_limit_s, interrupt);
     if (out.status == exec::Status::kFailure && out.reason.empty())
       out.reason = tree_.root().failure();
+    // A node that aggregated and failed in the same tick (aggregate's reach
+    // refused at planning) ends the run before the evaluator's next sample.
+    if (out.status != exec::Status::kSuccess) evaluator_.observe_chain();
     if (out.status == exec::Status::kSuccess && !out.interrupted) {
       hold(interrupt);
       // A signal in the hold cuts the evaluator's check short: the run did

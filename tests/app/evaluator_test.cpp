@@ -82,6 +82,27 @@ TEST(Evaluator, SuccessNeedsLatchLiftAndHold) {
   EXPECT_EQ(ev.verdict().failure_reason(), "released");
 }
 
+// An aggregation in the tick the mission ends in (dock_aggregate_twice's
+// 12-DOF reach refused at planning right after 9 -> 12 DOF, jittered seed
+// 21) is counted by observe_chain(), which changes nothing else.
+TEST(Evaluator, AnAggregationInTheLastTickIsCounted) {
+  ScriptedTruth t;
+  Evaluator ev(t);
+  t.snap.arm_dof = 9;
+  t.snap.time_s = 1.0;
+  ev.observe();
+  ev.observe_chain();  // nothing new
+  EXPECT_EQ(ev.verdict().final_dof, 9);
+  EXPECT_EQ(ev.verdict().modules_aggregated, 0);
+  t.snap.arm_dof = 12;  // grown after the last sample
+  ev.observe_chain();
+  EXPECT_EQ(ev.verdict().final_dof, 12);
+  EXPECT_EQ(ev.verdict().modules_aggregated, 1);
+  EXPECT_NEAR(ev.verdict().last_time_s, 1.0, 1e-12);
+  ev.observe_chain();  // counted once
+  EXPECT_EQ(ev.verdict().modules_aggregated, 1);
+}
+
 TEST(Evaluator, BarelyLiftedIsNotClear) {
   ScriptedTruth t;
   Evaluator ev(t, {.lift_clearance_m = 0.01, .hold_s = 0.5});
