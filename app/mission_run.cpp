@@ -73,6 +73,18 @@ void apply_scenario(world::sim::WorldOptions& opt, const ResolvedScenario& r,
   opt.target.on_wedge = r.on_wedge;
   if (r.on_wedge) opt.target.wedge_angle_deg = r.wedge_angle_deg;
   if (r.on_wedge && r.wedge_footprint_m.x() > 0) opt.target.wedge_footprint_m = r.wedge_footprint_m;
+  if (!r.targets.empty()) {
+    // The row's own list of target modules replaces the world's.
+    opt.target_module.tag_id = r.targets.front().tag_id;
+    opt.more_targets.clear();
+    for (std::size_t i = 1; i < r.targets.size(); ++i) {
+      world::sim::TargetEntry e;
+      e.tag_id = r.targets[i].tag_id;
+      e.placement.position_m = r.targets[i].placement.position_m;
+      e.placement.rpy_deg = r.targets[i].placement.rpy_deg;
+      opt.more_targets.push_back(e);
+    }
+  }
   opt.rig_start_deg = r.rig_start_deg;
   if (!r.arm_start_deg.empty()) opt.arm.initial_joints_deg = r.arm_start_deg;
   const NoiseSpec& n = r.scenario.noise;
@@ -385,6 +397,9 @@ class MissionLoop {
     MissionOutcome out = tick_until_done(time_limit_s, interrupt);
     if (out.status == exec::Status::kFailure && out.reason.empty())
       out.reason = tree_.root().failure();
+    // A node that aggregated and failed in the same tick (aggregate's reach
+    // refused at planning) ends the run before the evaluator's next sample.
+    if (out.status != exec::Status::kSuccess) evaluator_.observe_chain();
     if (out.status == exec::Status::kSuccess && !out.interrupted) {
       hold(interrupt);
       // A signal in the hold cuts the evaluator's check short: the run did
@@ -554,6 +569,9 @@ void judge(RunSummary& summary, const MissionOutcome& outcome, const Verdict& v,
   summary.dock_error_mm = v.dock_error_mm;
   summary.dock_error_deg = v.dock_error_deg;
   summary.time_to_dock_s = v.time_docked_s;
+  summary.modules_aggregated = v.modules_aggregated;
+  summary.final_dof = v.final_dof;
+  summary.phase_times_s = v.phase_times_s();
   summary.interrupted = outcome.interrupted;
   if (outcome.status == exec::Status::kSuccess && (v.success() || !docks)) {
     summary.status = "success";

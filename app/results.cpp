@@ -104,7 +104,7 @@ namespace {
 // order: summary_to_json writes it and summary_from_json reads it back.
 template <class S>
 using Member =
-    std::variant<std::string S::*, double S::*, bool S::*, std::uint64_t S::*,
+    std::variant<std::string S::*, double S::*, bool S::*, int S::*, std::uint64_t S::*,
                  std::optional<std::uint64_t> S::*, std::vector<std::string> S::*,
                  std::vector<double> S::*, std::vector<std::pair<std::string, double>> S::*,
                  std::optional<CalibrationError> S::*>;
@@ -147,6 +147,9 @@ const Field<RunSummary> kSummaryFields[] = {
     {"dock_error_mm", &RunSummary::dock_error_mm},
     {"dock_error_deg", &RunSummary::dock_error_deg},
     {"time_to_dock_s", &RunSummary::time_to_dock_s},
+    {"modules_aggregated", &RunSummary::modules_aggregated},
+    {"final_dof", &RunSummary::final_dof},
+    {"phase_times_s", &RunSummary::phase_times_s},
     {"drawn_from", &RunSummary::drawn_from},
     {"interrupted", &RunSummary::interrupted},
     {"unsafe", &RunSummary::unsafe},
@@ -195,6 +198,7 @@ void put(nlohmann::ordered_json& j, const char* key, const std::optional<Calibra
 bool holds(const nlohmann::json& v, const std::string*) { return v.is_string(); }
 bool holds(const nlohmann::json& v, const double*) { return v.is_number(); }
 bool holds(const nlohmann::json& v, const bool*) { return v.is_boolean(); }
+bool holds(const nlohmann::json& v, const int*) { return v.is_number_integer(); }
 bool holds(const nlohmann::json& v, const std::uint64_t*) { return v.is_number_unsigned(); }
 template <class T>
 void take(const nlohmann::json& v, T* out) {
