@@ -860,15 +860,10 @@ struct MergeError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// One shard folder: its record and its runs, in the record's order.
-struct ShardFolder {
-  std::string dir;
-  BatchRecord record;
-  std::vector<RunSummary> runs;
-};
+}  // namespace
 
-ShardFolder read_shard_folder(const std::string& dir) {
-  ShardFolder f;
+BatchFolder read_batch_folder(const std::string& dir) {
+  BatchFolder f;
   f.dir = dir;
   try {
     f.record = read_batch_record((fs::path(dir) / "batch.json").string());
@@ -906,9 +901,11 @@ ShardFolder read_shard_folder(const std::string& dir) {
   return f;
 }
 
+namespace {
+
 // Runs of one scenario row made differently in two shards: the first
 // difference, in words; "" when every shard made its runs alike.
-std::string provenance_conflict(const std::vector<ShardFolder>& shards) {
+std::string provenance_conflict(const std::vector<BatchFolder>& shards) {
   using Get = std::function<std::string(const RunSummary&)>;
   const std::vector<std::pair<const char*, Get>> fields = {
       {"tree_hash", [](const RunSummary& r) { return r.tree_hash; }},
@@ -926,7 +923,7 @@ std::string provenance_conflict(const std::vector<ShardFolder>& shards) {
        }}};
   for (const auto& [field, get] : fields) {
     std::map<std::string, std::pair<std::string, std::string>> seen;  // scenario -> value, dir
-    for (const ShardFolder& f : shards) {
+    for (const BatchFolder& f : shards) {
       for (const RunSummary& r : f.runs) {
         if (r.status == "error" && r.tree_hash.empty()) continue;  // never got that far
         const std::string v = get(r);
@@ -947,11 +944,11 @@ int merge_main(const std::vector<std::string>& dirs, const std::string& out_dir)
     if (dirs.empty()) throw MergeError("no shard folders given");
     std::error_code ec;
     const fs::path out_canon = fs::weakly_canonical(out_dir, ec);
-    std::vector<ShardFolder> shards;
+    std::vector<BatchFolder> shards;
     for (const std::string& d : dirs) {
       if (fs::weakly_canonical(d, ec) == out_canon)
         throw MergeError(d + " is also --out: merge into a folder of its own");
-      shards.push_back(read_shard_folder(d));
+      shards.push_back(read_batch_folder(d));
     }
     const BatchRecord& first = shards.front().record;
     for (std::size_t i = 1; i < shards.size(); ++i) {
@@ -962,7 +959,7 @@ int merge_main(const std::vector<std::string>& dirs, const std::string& out_dir)
     // Every shard once.
     const int count = first.shard ? first.shard->count : 1;
     std::map<int, std::string> by_index;
-    for (const ShardFolder& f : shards) {
+    for (const BatchFolder& f : shards) {
       const int k = f.record.shard ? f.record.shard->index : 1;
       auto [it, fresh] = by_index.try_emplace(k, f.dir);
       if (!fresh)
@@ -985,7 +982,7 @@ int merge_main(const std::vector<std::string>& dirs, const std::string& out_dir)
     std::vector<BatchRecord::Run> planned(first.plan_runs);
     std::vector<fs::path> run_dirs(first.plan_runs);
     double wall_s = 0;
-    for (const ShardFolder& f : shards) {
+    for (const BatchFolder& f : shards) {
       wall_s = std::max(wall_s, *f.record.wall_time_s);
       for (std::size_t i = 0; i < f.runs.size(); ++i) {
         const BatchRecord::Run& p = f.record.planned[i];

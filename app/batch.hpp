@@ -137,6 +137,18 @@ struct BatchRecord {
   std::optional<double> wall_time_s;  // set when the batch has finished
 };
 
+// A finished batch folder (or one shard's): its record and its runs
+// (results.jsonl), in the record's order, checked against each other: the
+// runs are the ones batch.json plans, and the batch has finished. Run i's
+// folder is dir / record.planned[i].dir. Throws std::runtime_error naming
+// the file and what is wrong.
+struct BatchFolder {
+  std::string dir;
+  BatchRecord record;
+  std::vector<RunSummary> runs;
+};
+BatchFolder read_batch_folder(const std::string& dir);
+
 // The record of a batch about to run `jobs` (the shard's or all of them) of
 // a plan of `plan_runs`. Reads the mission and scenario files to hash them.
 BatchRecord batch_record(const BatchOptions& options, std::size_t plan_runs,

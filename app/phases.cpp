@@ -5,7 +5,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -15,6 +14,7 @@
 
 #include "app/batch.hpp"
 #include "app/results.hpp"
+#include "world/io/yaml_reader.hpp"
 
 namespace dock6d::tools {
 
@@ -26,14 +26,6 @@ namespace {
 std::string node_type(const std::string& path) {
   std::string last = path.substr(path.rfind('/') + 1);
   return last.substr(0, last.find('['));
-}
-
-std::string text_of(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) throw std::runtime_error(p.string() + ": cannot read the file");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 struct TraceLine {
@@ -113,7 +105,9 @@ RunPhases phases_of_run(const fs::path& run_dir, const RunSummary& s) {
   if (!s.faults_file.empty()) row += " / " + fs::path(s.faults_file).stem().string();
   const fs::path trace = run_dir / "trace.jsonl";
   try {
-    return {row, leaf_seconds(text_of(trace), s.sim_time_s), s.sim_time_s};
+    return {row,
+            leaf_seconds(world::io::read_text_file(trace.string(), "trace.jsonl"), s.sim_time_s),
+            s.sim_time_s};
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
     throw std::runtime_error(what.rfind(trace.string(), 0) == 0 ? what
@@ -129,23 +123,10 @@ bool counts(const RunSummary& s, const std::vector<std::string>& statuses) {
 void runs_of_folder(const fs::path& folder, const std::vector<std::string>& statuses,
                     std::vector<RunPhases>& out) {
   if (fs::exists(folder / "results.jsonl")) {
-    std::istringstream lines(text_of(folder / "results.jsonl"));
-    int number = 0;
-    for (std::string line; std::getline(lines, line);) {
-      ++number;
-      if (line.empty()) continue;
-      RunSummary s;
-      try {
-        s = summary_from_json_line(line);
-      } catch (const std::runtime_error& e) {
-        throw std::runtime_error(
-            fmt::format("{}:{}: {}", (folder / "results.jsonl").string(), number, e.what()));
-      }
-      if (!counts(s, statuses)) continue;
-      fs::path runs = folder / "runs";
-      if (!s.faults_file.empty()) runs /= fs::path(s.faults_file).stem();
-      out.push_back(phases_of_run(runs / run_dir_name(s.scenario, s.seed), s));
-    }
+    const BatchFolder batch = read_batch_folder(folder.string());
+    for (std::size_t i = 0; i < batch.runs.size(); ++i)
+      if (counts(batch.runs[i], statuses))
+        out.push_back(phases_of_run(folder / batch.record.planned[i].dir, batch.runs[i]));
     return;
   }
   if (fs::exists(folder / "summary.json")) {

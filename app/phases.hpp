@@ -32,8 +32,10 @@ NodeSeconds leaf_seconds(const std::string& trace_text, double end_s);
 // mean seconds per leaf node type over the row's runs, the rest of the run
 // (`between`: ticks in no leaf) and the mean run length, in Markdown. Only
 // runs whose status is in `statuses` count ("success", "failure", "error";
-// empty: all). Throws std::runtime_error naming the file on a folder that
-// is neither a batch (results.jsonl) nor a run (summary.json).
+// empty: all). A batch folder is read with read_batch_folder (app/batch.hpp:
+// finished, its runs where batch.json says). Throws std::runtime_error
+// naming the file on a folder that is neither a batch (results.jsonl) nor a
+// run (summary.json), or a batch that read_batch_folder refuses.
 std::string phase_table(const std::vector<std::filesystem::path>& folders,
                         const std::vector<std::string>& statuses = {});
 

@@ -102,13 +102,18 @@ TEST(PhaseTable, MeansPerRowOverABatchsRunsWithTheTimeInNoLeafAsBetween) {
     const char* status;
     double t;
   } runs[] = {{"A x", 1, "success", 9}, {"A x", 2, "success", 11}, {"B", 3, "failure", 10}};
+  // batch.json says where each run's folder is (here not the usual names).
+  BatchRecord record;
+  record.plan_runs = 3;
+  record.wall_time_s = 1.0;
   for (const auto& r : runs) {
-    write_run(batch / "runs" / run_dir_name(r.scenario, r.seed), r.scenario, r.seed, r.status, r.t);
-    jsonl << summary_json_line(read_summary_json(
-                 (batch / "runs" / run_dir_name(r.scenario, r.seed) / "summary.json").string()))
-          << "\n";
+    const std::string dir = "runs/r" + std::to_string(record.planned.size());
+    record.planned.push_back({record.planned.size(), r.scenario, r.seed, dir});
+    write_run(batch / dir, r.scenario, r.seed, r.status, r.t);
+    jsonl << summary_json_line(read_summary_json((batch / dir / "summary.json").string())) << "\n";
   }
   jsonl.close();
+  write_batch_record((batch / "batch.json").string(), record);
   const std::string table = phase_table({batch});
   // Leaves 2 + 3 + 1.5 + 0 s, dock to the run's end: A's dock 2 and 4 s.
   EXPECT_NE(table.find("| row | runs | search | center | locate | log | dock | between | run |"),
